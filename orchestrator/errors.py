@@ -1,0 +1,32 @@
+"""The project's exception hierarchy: one place for every error a user sees.
+
+Every message is one line that names what is wrong (file, key, FMU, variable,
+simulation time, status) and what was expected.
+"""
+from __future__ import annotations
+
+__all__ = ["CosimError", "ScenarioError", "FmuError", "TimingError"]
+
+
+class CosimError(Exception):
+    """Base class of every error the ``lpmsm`` tool reports to the user."""
+
+
+class ScenarioError(CosimError, ValueError):
+    """A scenario file or command-line override is invalid."""
+
+
+class TimingError(ScenarioError):
+    """A step or delay does not fit the exact tick grid of the master."""
+
+
+class FmuError(CosimError, RuntimeError):
+    """An FMU failed: carries the unit name, FMI function, status and time."""
+
+    def __init__(self, message: str, *, unit: str = "", function: str = "",
+                 status: str = "", time: float | None = None) -> None:
+        super().__init__(message)
+        self.unit = unit
+        self.function = function
+        self.status = status
+        self.time = time
