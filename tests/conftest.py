@@ -12,22 +12,23 @@ REPO = Path(__file__).resolve().parents[1]
 
 @pytest.fixture(scope="session")
 def fmu_dir(tmp_path_factory) -> Path:
-    """Folder holding freshly built copies of all three built-in FMUs."""
-    out = tmp_path_factory.mktemp("fmus")
-    fmu_build.build_all(out, force=True)
-    return out
+    """Folder into which the session's FMUs are built (each on first use)."""
+    return tmp_path_factory.mktemp("fmus")
 
 
 @pytest.fixture(scope="session")
 def plant_fmu(fmu_dir) -> Path:
-    return fmu_build.fmu_path("plant", fmu_dir)
+    """Freshly built LpmsmPlant.fmu."""
+    return fmu_build.ensure_built("plant", fmu_dir)
 
 
 @pytest.fixture(scope="session")
 def controller_fmu(fmu_dir) -> Path:
-    return fmu_build.fmu_path("controller", fmu_dir)
+    """Freshly built TwoDofController.fmu."""
+    return fmu_build.ensure_built("controller", fmu_dir)
 
 
 @pytest.fixture(scope="session")
 def observer_fmu(fmu_dir) -> Path:
-    return fmu_build.fmu_path("observer", fmu_dir)
+    """Freshly built DisturbanceObserver.fmu."""
+    return fmu_build.ensure_built("observer", fmu_dir)
