@@ -1,0 +1,260 @@
+"""``lpmsm design``: the Section III/IV design, checked against the paper's numbers.
+
+Parses options into a :class:`~fmus.controller.lpmsm_design.DesignSpec`, calls
+:func:`design_summary` (usable from Python) and prints a table or one JSON
+object.  ``--plot PATH`` draws the Fig. 6 stability limits (the only place
+matplotlib is imported).
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import sys
+from dataclasses import replace
+
+import numpy as np
+
+from fmus.controller import lpmsm_design as core
+from fmus.controller import lpmsm_design_robust as robust
+
+__all__ = ["register", "design_summary", "paper_values", "tustin_error", "plot_w_limit"]
+
+#: Published values (Su & Liaw 2006) the table compares with; SI units.
+PAPER = {
+    "Kvp": 2.407,
+    "mu_v": 200.0,
+    "mu_dr": 77.7944,
+    "Iq_max_1cm": 7.77,
+    "Iq_max_3M_0p1cm": 2.331,
+    "c1": 21.98,
+    "d2": 171.4647,
+    "Kpp_reduced": core.PAPER_KPP,
+    "Kpi_reduced": core.PAPER_KPI,
+    "dip_paper_gains_m": 9e-6,
+    "phase_margin_deg": 48.7,
+}
+
+#: Breaking point whose margins are the headline ``phase_margin_deg``/``gain_margin_db``.
+HEADLINE_POINT = "controller_output"
+
+# option name -> (DesignSpec or PlantEstimate field, help)
+_SPEC_OPTIONS = {
+    "--trc": ("t_rc", "tracking 90%% time t_rc [s] (0.05)"),
+    "--rise-fraction": ("rise_fraction", "fraction defining t_rc (0.9)"),
+    "--velocity-ratio": ("velocity_ratio", "mu_v = ratio / t_rc (10)"),
+    "--dip": ("dip", "max position dip [m] for the load step (10e-6)"),
+    "--restore": ("restore_time", "restore time [s] to the restore fraction of the dip (0.1)"),
+    "--restore-fraction": ("restore_fraction", "fraction of the dip defining the restore time (0.1)"),
+    "--load": ("load_step", "load-force step [N] of the regulation spec (1)"),
+    "--tau": ("tau", "observer filter time constant [s] (1e-3)"),
+    "--w": ("w", "robust-control weighting factor (0.5)"),
+    "--Ts": ("Ts", "controller sample period [s] (1e-3)"),
+    "--step": ("step", "position step [m] for Iq_max_step (0.01)"),
+}
+_PLANT_OPTIONS = {
+    "--M": ("M", "nominal mass [kg] (4.55)"),
+    "--D": ("D", "nominal damping [kg/s] (56.875)"),
+    "--Kt": ("Kt", "force constant [N/A] (35.44)"),
+    "--Kx": ("Kx", "position sensing factor [V/m] (100)"),
+    "--Kv": ("Kv", "velocity sensing factor [s] (0.1)"),
+}
+
+
+def register(subparsers) -> None:
+    """Add the ``design`` subcommand."""
+    p = subparsers.add_parser("design", help="compute the controller design and compare it with the paper",
+                              description=__doc__.split("\n\n")[0])
+    for opt, (_, text) in {**_SPEC_OPTIONS, **_PLANT_OPTIONS}.items():
+        p.add_argument(opt, type=float, default=None, help=text)
+    p.add_argument("--tau-d", type=float, default=2e-3, help="dead time [s] for the margins (2e-3)")
+    p.add_argument("--json", action="store_true", help="print one JSON object instead of the table")
+    p.add_argument("--plot", metavar="PNG", default=None, help="also draw the Fig. 6 stability limits to PNG")
+    p.set_defaults(execute=_execute)
+
+
+def spec_from_args(args: argparse.Namespace) -> core.DesignSpec:
+    """Build the DesignSpec from parsed options (unset options keep the paper's defaults)."""
+    plant = core.PlantEstimate(**{f: getattr(args, o[2:].replace("-", "_"))
+                                  for o, (f, _) in _PLANT_OPTIONS.items()
+                                  if getattr(args, o[2:].replace("-", "_")) is not None})
+    fields = {f: getattr(args, o[2:].replace("-", "_")) for o, (f, _) in _SPEC_OPTIONS.items()
+              if getattr(args, o[2:].replace("-", "_")) is not None}
+    return core.DesignSpec(plant=plant, **fields)
+
+
+def tustin_error(filt: core.Filter, f_max: float, n: int = 2000) -> float:
+    """Largest relative error ``|H_d - H_c| / |H_c|`` of the Tustin filter on (0, f_max] Hz."""
+    f = np.linspace(f_max / n, f_max, n)
+    hc = filt.continuous_response(f)
+    return float(np.max(np.abs(filt.discrete_response(f) - hc) / np.abs(hc)))
+
+
+def loop_model(d: core.Design, tau_d: float, M: float | None = None) -> robust.LoopModel:
+    """The robust-analysis loop of design ``d`` (reduced-method PI gains, the paper's method)."""
+    pl = d.spec.plant
+    return robust.LoopModel(nominal=pl, M=pl.M if M is None else M, D=pl.D, tau_d=tau_d, Kvp=d.Kvp,
+                            Kpp=d.reduced.Kpp, Kpi=d.reduced.Kpi, tau=d.spec.tau)
+
+
+def design_summary(spec: core.DesignSpec, tau_d: float = 2e-3) -> dict:
+    """Every number ``lpmsm design`` reports, in SI units (JSON-ready; inf becomes None).
+
+    Raises
+    ------
+    DesignError
+        If the spec cannot be met.
+    """
+    d = core.design(spec)
+    pl = spec.plant
+    model = loop_model(d, tau_d)
+    marg = {pt: robust.margins(model, spec.w, pt) for pt in robust.BREAK_POINTS}
+    head = marg[HEADLINE_POINT]
+    out = {
+        "Kvp": d.Kvp, "mu_v": d.mu_v, "mu_dr": d.mu_dr,
+        "Iq_max_1cm": core.peak_current(pl, d.mu_dr, 0.01),
+        "Iq_max_3M_0p1cm": core.peak_current(pl, d.mu_dr, 0.001, M=3 * pl.M),
+        "Iq_max_step": d.Iq_max_step, "step_m": spec.step,
+        "c1": d.c1, "d2": d.d2,
+        "Kpp_reduced": d.reduced.Kpp, "Kpi_reduced": d.reduced.Kpi,
+        "Kpp_exact": d.exact.Kpp, "Kpi_exact": d.exact.Kpi,
+    }
+    for name, r in (("reduced", d.reduced.full), ("exact", d.exact.full), ("paper_gains", d.paper_gains),
+                    ("reduced_model", d.reduced.model)):
+        out[f"dip_{name}_m"] = r.dip
+        out[f"dip_time_{name}_s"] = r.dip_time
+        out[f"restore_{name}_s"] = r.restore_time
+        out[f"overshoot_{name}_m"] = r.overshoot
+    out.update({
+        "phase_margin_deg": head.phase_margin_deg, "gain_margin_db": head.gain_margin_db,
+        "margin_point": HEADLINE_POINT, "margin_tau_d_s": tau_d, "margin_w": spec.w,
+        "margins": {pt: {"description": robust.BREAK_POINTS[pt], "phase_margin_deg": m.phase_margin_deg,
+                         "gain_crossover_rad_s": m.gain_crossover_rad_s, "gain_margin_db": m.gain_margin_db,
+                         "phase_crossover_rad_s": m.phase_crossover_rad_s,
+                         "lower_gain_margin_db": m.lower_gain_margin_db} for pt, m in marg.items()},
+        "w_limit": robust.w_limit_table(model, loop="full"),
+        "w_limit_dob_only": robust.w_limit_table(model, loop="dob"),
+        "w_limit_note": "tau_d [ms] -> M/M_nominal -> stability limit of w; null: stable for every "
+                        f"w <= {robust.W_SEARCH_MAX:g}; 'w_limit' is the full loop, 'w_limit_dob_only' the "
+                        "observer loop alone",
+        "G_dr": {"num": d.G_dr.num, "den": d.G_dr.den, "b": d.G_dr.b, "a": d.G_dr.a},
+        "G_fc": {"num": d.G_fc.num, "den": d.G_fc.den, "b": d.G_fc.b, "a": d.G_fc.a},
+        "Ts": spec.Ts,
+        "tustin_error_30Hz": {"G_dr": tustin_error(d.G_dr, 30.0), "G_fc": tustin_error(d.G_fc, 30.0)},
+        "tustin_error_100Hz": {"G_dr": tustin_error(d.G_dr, 100.0), "G_fc": tustin_error(d.G_fc, 100.0)},
+    })
+    return _jsonable(out)
+
+
+def _jsonable(x):
+    if isinstance(x, dict):
+        return {k: _jsonable(v) for k, v in x.items()}
+    if isinstance(x, (list, tuple)):
+        return [_jsonable(v) for v in x]
+    if isinstance(x, (float, np.floating)):
+        return float(x) if math.isfinite(x) else None
+    return x
+
+
+def paper_values() -> dict:
+    """The published values compared in the table (copy)."""
+    return dict(PAPER)
+
+
+def _table(s: dict) -> str:
+    rows = [
+        ("Kvp [A/V]", "Kvp", 1.0), ("mu_v [rad/s]", "mu_v", 1.0), ("mu_dr [rad/s]", "mu_dr", 1.0),
+        ("Iq_max, 1 cm, M [A]", "Iq_max_1cm", 1.0), ("Iq_max, 0.1 cm, 3M [A]", "Iq_max_3M_0p1cm", 1.0),
+        ("c1 = b Kx [V/(N s^2)]", "c1", 1.0), ("d2 [1/s]", "d2", 1.0),
+        ("Kpp reduced", "Kpp_reduced", 1.0), ("Kpi reduced [1/s]", "Kpi_reduced", 1.0),
+        ("Kpp exact", "Kpp_exact", 1.0), ("Kpi exact [1/s]", "Kpi_exact", 1.0),
+        ("dip reduced model, reduced gains [um]", "dip_reduced_model_m", 1e6),
+        ("restore reduced model, reduced gains [s]", "restore_reduced_model_s", 1.0),
+        ("dip full loop, reduced gains [um]", "dip_reduced_m", 1e6),
+        ("restore full loop, reduced gains [s]", "restore_reduced_s", 1.0),
+        ("dip full loop, exact gains [um]", "dip_exact_m", 1e6),
+        ("restore full loop, exact gains [s]", "restore_exact_s", 1.0),
+        ("dip full loop, paper gains [um]", "dip_paper_gains_m", 1e6),
+        ("restore full loop, paper gains [s]", "restore_paper_gains_s", 1.0),
+        (f"phase margin at {HEADLINE_POINT} [deg]", "phase_margin_deg", 1.0),
+        (f"gain margin at {HEADLINE_POINT} [dB]", "gain_margin_db", 1.0),
+    ]
+    lines = [f"{'quantity':44s} {'paper':>12s} {'computed':>12s} {'difference':>11s}"]
+    for label, key, scale in rows:
+        val = s[key]
+        ref = PAPER.get(key)
+        comp = "inf" if val is None else f"{val * scale:12.6g}"
+        if ref is None or val is None:
+            lines.append(f"{label:44s} {'-':>12s} {comp:>12s} {'-':>11s}")
+        else:
+            lines.append(f"{label:44s} {ref * scale:12.6g} {comp:>12s} {100 * (val / ref - 1):+10.2f}%")
+    lines.append("")
+    lines.append("margins at M = M_nominal, tau_d = %g ms, w = %g (exact dead time, continuous time):"
+                 % (1e3 * s["margin_tau_d_s"], s["margin_w"]))
+    for pt, m in s["margins"].items():
+        pm = "inf" if m["phase_margin_deg"] is None else f"{m['phase_margin_deg']:.2f} deg"
+        gm = "inf" if m["gain_margin_db"] is None else f"{m['gain_margin_db']:.2f} dB"
+        lines.append(f"  {pt:18s} PM {pm:>11s}  GM {gm:>9s}  ({m['description']})")
+    for key, title in (("w_limit", "full loop (controller + observer + plant)"),
+                       ("w_limit_dob_only", "observer loop alone")):
+        tab = s[key]
+        ratios = list(next(iter(tab.values())))
+        lines.append("")
+        lines.append(f"stability limit of w, {title}; rows tau_d [ms], columns M/M_nominal:")
+        lines.append("  tau_d " + "".join(f"{r:>9s}" for r in ratios))
+        for td, row in tab.items():
+            lines.append(f"  {td:>5s} " + "".join(f"{'inf' if v is None else f'{v:.4f}':>9s}" for v in row.values()))
+    lines.append("")
+    lines.append("Tustin error max |Hd-Hc|/|Hc| at Ts=%g s: G_dr %.3f%% / G_fc %.3f%% below 30 Hz, "
+                 "%.3f%% / %.3f%% below 100 Hz" % (
+                     s["Ts"], 100 * s["tustin_error_30Hz"]["G_dr"], 100 * s["tustin_error_30Hz"]["G_fc"],
+                     100 * s["tustin_error_100Hz"]["G_dr"], 100 * s["tustin_error_100Hz"]["G_fc"]))
+    return "\n".join(lines)
+
+
+def plot_w_limit(spec: core.DesignSpec, path: str, mass_points: int = 21) -> None:
+    """Draw Fig. 6: stability limit of w versus M/M_nominal for tau_d = 0..4 ms, saved as PNG."""
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    d = core.design(spec)
+    ratios = np.linspace(1.0, 3.0, mass_points)
+    fig, ax = plt.subplots(figsize=(7, 4.5))
+    for k, td in enumerate((0, 1, 2, 3, 4)):
+        color = f"C{k}"
+        for loop, style in (("full", "-"), ("dob", "--")):
+            model = loop_model(d, td * 1e-3)
+            lim = [robust.w_limit(replace(model, M=r * spec.plant.M), loop) for r in ratios]
+            ax.plot(ratios, lim, style, color=color,
+                    label=f"tau_d = {td} ms" if loop == "full" else None)
+    ax.axhline(spec.w, color="k", lw=0.8, ls=":")
+    ax.text(1.02, spec.w + 0.03, f"w = {spec.w:g}", fontsize=8)
+    ax.set_ylim(0, 3)
+    ax.set_xlim(1, 3)
+    ax.set_xlabel("M / M_nominal")
+    ax.set_ylabel("stability limit of w")
+    ax.set_title("Stability limit of w (solid: full loop, dashed: observer loop alone)", fontsize=10)
+    ax.grid(True, alpha=0.3)
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+
+
+def _execute(args: argparse.Namespace) -> int:
+    try:
+        spec = spec_from_args(args)
+        summary = design_summary(spec, tau_d=args.tau_d)
+        if args.plot:
+            plot_w_limit(spec, args.plot)
+    except core.DesignError as exc:
+        print(f"lpmsm: error: {exc}", file=sys.stderr)
+        return 1
+    if args.json:
+        print(json.dumps(summary, allow_nan=False))
+    else:
+        print(_table(summary))
+        if args.plot:
+            print(f"\nwrote {args.plot}")
+    return 0
