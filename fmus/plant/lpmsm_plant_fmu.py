@@ -1,0 +1,189 @@
+"""pythonfmu slave ``LpmsmPlant``: the LPMSM drive's plant with its inverter current loop.
+
+This module only declares the FMI variables and calls the pure model
+:mod:`lpmsm_plant_model` (shipped beside it in the FMU).  Every variable's
+description carries its unit; ``documentation/index.html`` describes them all.
+
+Status policy: ``do_step`` never lets a Python exception escape (that would be
+fmi2Fatal).  Invalid parameters, non-finite inputs, a communication point that
+does not continue the FMU's own clock and any unexpected exception are logged
+(category ``logStatusError`` or ``logStatusDiscard``, with the reason) and the
+step returns fmi2Discard; these checks run before the state changes, so a
+refused step leaves the plant where it was.
+"""
+from __future__ import annotations
+
+import math
+
+from pythonfmu import Boolean, DefaultExperiment, Fmi2Causality, Fmi2Initial, Fmi2Slave, Fmi2Variability, Integer, Real
+from pythonfmu.enums import Fmi2Status
+
+import lpmsm_plant_model as model
+
+_PAR, _TUN, _FIX = Fmi2Causality.parameter, Fmi2Variability.tunable, Fmi2Variability.fixed
+
+#: Parameters that a scenario may change while running (variability tunable).
+TUNABLE = ("M", "D", "Kt", "i_max")
+#: Parameters fixed after initialization.
+FIXED = ("R", "L", "Ke", "Kp", "Ki", "u_max")
+
+_DESCRIPTIONS = {
+    "M": "Moving mass [kg] (eq. 1; paper 4.55 kg). Tunable: may change during a run",
+    "D": "Viscous damping [kg/s] (eq. 1; paper 56.875 kg/s). Tunable",
+    "Kt": "Force constant [N/A] (eq. 1; paper 35.44 N/A). Tunable",
+    "i_max": "Current-command limit [A], symmetric clamp of iq_ref (inverter peak 7.5 A). Tunable",
+    "R": "q-axis winding resistance [ohm] (chosen: L*Ki/Kp, so the PI zero cancels the pole R/L)",
+    "L": "q-axis inductance [H] (chosen: 2 mH, current-loop bandwidth Kp/L = 5000 rad/s)",
+    "Ke": "Back-EMF constant [V/(m/s)] (chosen: 2/3 Kt, amplitude-invariant dq frame)",
+    "Kp": "Proportional gain of the current PI G_ci [V/A] (paper 10)",
+    "Ki": "Integral gain of the current PI G_ci [V/(A s)] (paper 21276.6)",
+    "u_max": "q-axis inverter voltage limit [V] (chosen: 150 V = 260 V DC link / sqrt(3))",
+}
+
+
+class LpmsmPlant(Fmi2Slave):
+    """LPMSM positioning plant, eq. (1), with the 30 kHz PI current loop of its inverter."""
+
+    author = "lpmsm-cosim developers"
+    description = ("LPMSM plant of Su & Liaw (IEEE TPEL 2006): mechanics of eq. (1) integrated exactly, "
+                   "inverter PI current loop G_ci(s) = 10 + 21276.6/s sampled at 30 kHz on an R-L q-axis "
+                   "circuit, current limit, 1 um encoder quantization, optional seeded measurement noise. "
+                   "SI units.")
+    version = "0.1.0"
+    license = "MIT"
+    default_experiment = DefaultExperiment(start_time=0.0, stop_time=0.3, step_size=1e-3)
+
+    def __init__(self, **kwargs):
+        super().__init__(**kwargs)
+        defaults = model.PlantParameters()
+        self.iq_ref = 0.0
+        self.f_load = 0.0
+        self.x = self.v = self.iq = self.f_e = 0.0
+        self.x_true = self.v_true = self.u_q = 0.0
+        for name in TUNABLE + FIXED:
+            setattr(self, name, float(getattr(defaults, name)))
+        self.f_ci = defaults.f_ci
+        self.ideal_current_loop = False
+        self.quantize = False
+        self.x_resolution = 1e-6
+        self.sigma_x = 0.0
+        self.sigma_v = 0.0
+        self.noise_seed = 0
+        self._state = model.PlantState()
+        self._disc: model.Discretization | None = None
+        self._key: tuple = ()
+        self._t0 = 0.0
+        self._failure = ""
+
+        reg = self.register_variable
+        reg(Real("iq_ref", causality=Fmi2Causality.input, variability=Fmi2Variability.continuous,
+                 description="q-axis current command [A]; clamped to +-i_max"))
+        reg(Real("f_load", causality=Fmi2Causality.input, variability=Fmi2Variability.continuous,
+                 description="Load force [N], positive opposes motion (eq. 1)"))
+        out = dict(causality=Fmi2Causality.output, variability=Fmi2Variability.continuous,
+                   initial=Fmi2Initial.exact)
+        reg(Real("x", description="Encoder position [m]; rounded to x_resolution when quantize is on, "
+                                  "plus noise of std sigma_x", **out))
+        reg(Real("v", description="Velocity [m/s], plus noise of std sigma_v", **out))
+        reg(Real("iq", description="Actual q-axis current [A] (ideal loop: the limited command)", **out))
+        reg(Real("f_e", description="Electromagnetic force Kt*iq [N]", **out))
+        loc = dict(causality=Fmi2Causality.local, variability=Fmi2Variability.continuous,
+                   initial=Fmi2Initial.exact)
+        reg(Real("x_true", description="Position without quantization or noise [m]", **loc))
+        reg(Real("v_true", description="Velocity without noise [m/s]", **loc))
+        reg(Real("u_q", description="q-axis inverter voltage held since the last 30 kHz tick [V]", **loc))
+        for name in TUNABLE:
+            reg(Real(name, causality=_PAR, variability=_TUN, description=_DESCRIPTIONS[name]))
+        for name in FIXED:
+            reg(Real(name, causality=_PAR, variability=_FIX, description=_DESCRIPTIONS[name]))
+        reg(Integer("f_ci", causality=_PAR, variability=_FIX,
+                    description="Current-controller sample rate [Hz] (paper 30 kHz)"))
+        reg(Boolean("ideal_current_loop", causality=_PAR, variability=_FIX,
+                    description="If true, iq equals the limited command at once (no electrical model)"))
+        reg(Boolean("quantize", causality=_PAR, variability=_FIX,
+                    description="If true, x is rounded to the encoder resolution x_resolution"))
+        reg(Real("x_resolution", causality=_PAR, variability=_FIX,
+                 description="Encoder resolution [m] (paper 1 um: 1 cm per 10000 counts)"))
+        reg(Real("sigma_x", causality=_PAR, variability=_FIX,
+                 description="Std of the Gaussian noise added to x before quantization [m]; 0 = off"))
+        reg(Real("sigma_v", causality=_PAR, variability=_FIX,
+                 description="Std of the Gaussian noise added to v [m/s]; 0 = off"))
+        reg(Integer("noise_seed", causality=_PAR, variability=_FIX,
+                    description="Seed of the measurement noise; the noise at an instant depends only on "
+                                "(seed, time)"))
+
+    # -- helpers ---------------------------------------------------------------
+    def _parameters(self) -> model.PlantParameters:
+        values = {n: float(getattr(self, n)) for n in TUNABLE + FIXED}
+        return model.PlantParameters(**values, f_ci=int(self.f_ci),
+                                     ideal_current_loop=bool(self.ideal_current_loop))
+
+    def _refresh(self) -> model.Discretization:
+        """Rebuild the discrete matrices when a (tunable) parameter changed."""
+        key = (self.M, self.D, self.Kt, self.i_max)
+        if self._disc is None or key != self._key:
+            self._disc = model.discretize(self._parameters())
+            self._key = key
+        return self._disc
+
+    def _publish(self) -> None:
+        s = self._state
+        self.x, self.v = model.measured_outputs(
+            s, quantize=bool(self.quantize), resolution=float(self.x_resolution),
+            sigma_x=float(self.sigma_x), sigma_v=float(self.sigma_v), seed=int(self.noise_seed))
+        self.x_true, self.v_true, self.u_q = s.x, s.v, s.u
+        self.iq = s.i
+        self.f_e = self.Kt * s.i
+
+    def _refuse(self, reason: str, status: Fmi2Status = Fmi2Status.discard) -> bool:
+        category = "logStatusError" if status == Fmi2Status.error else "logStatusDiscard"
+        self.log(f"{self.instance_name}: {reason}", status, category)
+        return False
+
+    # -- FMI callbacks -----------------------------------------------------------
+    def setup_experiment(self, start_time, stop_time=None, tolerance=None):
+        self._t0 = float(start_time)
+
+    def exit_initialization_mode(self):
+        try:
+            self._failure = ""
+            self._disc = None
+            self._refresh()
+            if self.x_resolution <= 0.0 or not math.isfinite(self.x_resolution):
+                raise model.PlantParameterError(f"x_resolution={self.x_resolution!r} (expected > 0 m)")
+            if ((self.sigma_x < 0.0 or self.sigma_v < 0.0)
+                    or not (math.isfinite(self.sigma_x) and math.isfinite(self.sigma_v))):
+                raise model.PlantParameterError(
+                    f"sigma_x={self.sigma_x!r}, sigma_v={self.sigma_v!r} (expected finite, >= 0)")
+            if self.ideal_current_loop:
+                self._state.i = min(max(self.iq_ref, -self.i_max), self.i_max) if math.isfinite(
+                    self.iq_ref) else 0.0
+            self._publish()
+        except Exception as exc:  # reported at the first do_step: a raise here would be fmi2Fatal
+            self._failure = f"initialization failed: {type(exc).__name__}: {exc}"
+            self.log(f"{self.instance_name}: {self._failure}", Fmi2Status.error, "logStatusError")
+
+    def do_step(self, current_time, step_size):
+        try:
+            if self._failure:
+                return self._refuse(self._failure, Fmi2Status.error)
+            d = self._refresh()
+            s = self._state
+            f_ci = d.params.f_ci
+            own = self._t0 + (s.tick + s.frac) / f_ci
+            if abs(current_time - own) * f_ci > 1e-3:
+                return self._refuse(
+                    f"communication point t={current_time!r} s does not continue the plant's time "
+                    f"{own!r} s (FMI requires t_(n+1) = t_n + h_n)")
+            if not (step_size > 0.0):
+                return self._refuse(f"communication step {step_size!r} s (expected > 0)")
+            iq_ref, f_load = self.iq_ref, self.f_load
+            if not (math.isfinite(iq_ref) and math.isfinite(f_load)):
+                return self._refuse(
+                    f"non-finite input at t={current_time!r} s: iq_ref={iq_ref!r} A, f_load={f_load!r} N")
+            model.advance(s, d, iq_ref, f_load, model.ticks_in(step_size, f_ci))
+            self._publish()
+            return True
+        except Exception as exc:
+            return self._refuse(f"do_step(t={current_time!r}, h={step_size!r}) failed: "
+                                f"{type(exc).__name__}: {exc}", Fmi2Status.error)

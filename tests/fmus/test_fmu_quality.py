@@ -1,0 +1,239 @@
+"""Quality bar shared by the three FMUs (issue 3): validation, metadata, instances, isolation, errors."""
+from __future__ import annotations
+
+import json
+import math
+import re
+import subprocess
+import sys
+import sysconfig
+import zipfile
+from pathlib import Path
+
+import pytest
+from fmpy import read_model_description
+from fmpy.validation import validate_fmu
+
+from fmpy_slave import FMICallException, Slave
+
+NAMES = ["plant", "controller", "observer"]
+
+#: Packages the isolated interpreter may import: the three an FMU may need, plus the host (fmpy) and its deps.
+ISOLATED_PACKAGES = ("numpy", "numpy.libs", "scipy", "scipy.libs", "pythonfmu",
+                     "fmpy", "attr", "attrs", "lxml")
+
+
+@pytest.fixture(params=NAMES)
+def fmu(request) -> Path:
+    """Each built FMU in turn (through the session fixtures of tests/conftest.py)."""
+    return request.getfixturevalue(f"{request.param}_fmu")
+
+
+def _step_size(md) -> float:
+    de = md.defaultExperiment
+    return float(de.stepSize) if de is not None and de.stepSize else 1e-3
+
+
+def _inputs(md, scale: float) -> dict:
+    """Distinct finite values for every Real input."""
+    reals = [v.name for v in md.modelVariables if v.causality == "input" and v.type == "Real"]
+    return {name: scale * (k + 1) for k, name in enumerate(reals)}
+
+
+def _outputs(md) -> list[str]:
+    return [v.name for v in md.modelVariables if v.causality == "output" and v.type == "Real"]
+
+
+def test_fmpy_validate_passes(fmu):
+    problems = validate_fmu(str(fmu))
+    assert problems == []
+
+
+def test_model_description_and_documentation(fmu):
+    md = read_model_description(str(fmu))
+    assert md.author and md.version and md.description
+    de = md.defaultExperiment
+    assert de is not None and float(de.stopTime) > 0 and float(de.stepSize) > 0
+    assert md.coSimulation.canHandleVariableCommunicationStepSize
+    for v in md.modelVariables:
+        assert v.description, f"{v.name} has no description"
+        if v.type == "Real":   # the unit in brackets, e.g. [m/s] or [-] (pythonfmu has no unit attribute)
+            assert "[" in v.description, f"{v.name}: description needs the unit in [...]"
+    with zipfile.ZipFile(fmu) as z:
+        index = z.read("documentation/index.html").decode("utf-8")
+    # each variable must be the whole content of some element, e.g. <td><code>x</code></td>
+    missing = [v.name for v in md.modelVariables
+               if not re.search(rf">\s*{re.escape(v.name)}\s*<", index)]
+    assert missing == [], f"documentation/index.html does not describe {missing}"
+
+
+def test_several_instances_in_one_process(fmu):
+    """Three live instances, stepped interleaved with different inputs, do not disturb each other."""
+    md = read_model_description(str(fmu))
+    h, n, outs = _step_size(md), 20, _outputs(md)
+    drive_a, drive_b = _inputs(md, 1e-3), _inputs(md, -2e-3)
+    a, b, c = (Slave(fmu, name=f"inst{k}") for k in "abc")
+    alone = None
+    try:
+        for k in range(n):
+            for inst, drive in ((a, drive_a), (b, drive_b), (c, drive_a)):
+                inst.set(**drive)
+                inst.step(k * h, h)
+        res_a, res_b, res_c = (inst.get(*outs) for inst in (a, b, c))
+        alone = Slave(fmu, name="alone")
+        for k in range(n):
+            alone.set(**drive_a)
+            alone.step(k * h, h)
+        res_alone = alone.get(*outs)
+    finally:
+        for inst in (a, b, c, alone):
+            if inst is not None:
+                inst.close()
+    assert res_a == res_c == res_alone
+    assert all(math.isfinite(x) for x in res_a + res_b)
+
+
+_ISOLATED = r"""
+import json, sys, tempfile
+site, fmu, h, n = sys.argv[1], sys.argv[2], float(sys.argv[3]), int(sys.argv[4])
+drive = json.loads(sys.argv[5])
+sys.path.append(site)
+leaks = []
+for mod in ("fmus", "orchestrator", "matplotlib", "yaml", "pytest",
+            "lpmsm_design", "lpmsm_plant_model", "lpmsm_controller_model", "lpmsm_observer_model"):
+    try:
+        __import__(mod)
+        leaks.append(mod)
+    except ImportError:
+        pass
+from fmpy import read_model_description, extract
+from fmpy.fmi2 import FMU2Slave
+md = read_model_description(fmu)
+vr = {v.name: v.valueReference for v in md.modelVariables}
+outs = [v.name for v in md.modelVariables if v.causality == "output" and v.type == "Real"]
+d = extract(fmu, unzipdir=tempfile.mkdtemp())
+s = FMU2Slave(guid=md.guid, unzipDirectory=d, modelIdentifier=md.coSimulation.modelIdentifier,
+              instanceName="isolated")
+s.instantiate()
+s.setupExperiment(startTime=0.0)
+s.enterInitializationMode()
+s.exitInitializationMode()
+for k in range(n):
+    if drive:
+        s.setReal([vr[k_] for k_ in drive], list(drive.values()))
+    s.doStep(k * h, h)
+values = s.getReal([vr[o] for o in outs])
+s.terminate()
+s.freeInstance()
+own = {m: getattr(mod, "__file__", None) for m, mod in sys.modules.items() if m.startswith("lpmsm_")}
+print(json.dumps({"leaks": leaks, "outputs": dict(zip(outs, values)), "modules": own, "unzip": str(d)}))
+"""
+
+
+@pytest.fixture(scope="module")
+def isolated_site(tmp_path_factory) -> Path:
+    """A site folder holding links to only numpy, scipy, pythonfmu and the host fmpy (with its deps)."""
+    site = tmp_path_factory.mktemp("isolated_site")
+    purelib = Path(sysconfig.get_paths()["purelib"])
+    for name in ISOLATED_PACKAGES:
+        src = purelib / name
+        if src.exists():
+            (site / name).symlink_to(src)
+    return site
+
+
+def test_loads_alone_in_a_fresh_interpreter(fmu, isolated_site):
+    """``python -I -S``: no site-packages, no .pth files (so no editable project), no PYTHON* variables."""
+    md = read_model_description(str(fmu))
+    h, n, drive = _step_size(md), 10, _inputs(md, 1e-3)
+    proc = subprocess.run(
+        [sys.executable, "-I", "-S", "-c", _ISOLATED, str(isolated_site), str(fmu), repr(h), str(n),
+         json.dumps(drive)],
+        capture_output=True, text=True, timeout=120, cwd=isolated_site)
+    assert proc.returncode == 0, proc.stderr[-2000:]
+    report = json.loads(proc.stdout.strip().splitlines()[-1])
+    assert report["leaks"] == []
+    assert report["modules"], "the FMU imported none of its lpmsm_* modules"
+    for mod, path in report["modules"].items():
+        assert path and path.startswith(report["unzip"]), f"{mod} came from {path}, not from the FMU"
+    ref = Slave(fmu, name="reference")
+    try:
+        for k in range(n):
+            ref.set(**drive)
+            ref.step(k * h, h)
+        expected = dict(zip(_outputs(md), ref.get(*_outputs(md))))
+    finally:
+        ref.close()
+    assert report["outputs"] == expected
+
+
+# -- errors become logged messages and fmi2Discard, never a silent fmi2Fatal (plant) ----------
+
+DISCARD = 2
+
+
+def _refused(slave: Slave, t: float, h: float) -> tuple[int, str]:
+    with pytest.raises(FMICallException) as info:
+        slave.step(t, h)
+    text = " | ".join(m[2] for m in slave.messages)
+    return info.value.status, text
+
+
+@pytest.mark.parametrize("start, event, expected", [
+    ({}, {"iq_ref": math.nan}, "non-finite input at t=0.003 s: iq_ref=nan A"),
+    ({}, {"f_load": math.inf}, "f_load=inf N"),
+    ({}, {"M": 0.0}, "PlantParameterError: invalid plant parameters: M=0.0 (expected > 0)"),
+    ({}, {"D": -1.0, "Kt": math.nan}, "Kt=nan (expected a finite number); D=-1.0 (expected >= 0)"),
+    ({"L": -2e-3}, {}, "initialization failed: PlantParameterError: invalid plant parameters: L=-0.002"),
+    ({"x_resolution": 0.0}, {}, "initialization failed: PlantParameterError: x_resolution=0.0"),
+], ids=["nan-iq_ref", "inf-f_load", "zero-mass", "two-bad-parameters", "bad-L-at-init", "bad-resolution"])
+def test_plant_errors_are_logged_discards(plant_fmu, start, event, expected):
+    s = Slave(plant_fmu, start)
+    try:
+        h = 1e-3
+        for k in range(3):
+            if start:
+                break
+            s.set(iq_ref=1.0)
+            s.step(k * h, h)
+        k = 0 if start else 3
+        before = s.get("x", "v", "iq")
+        s.set(**event)
+        status, text = _refused(s, k * h, h)
+        assert status == DISCARD
+        assert expected in text
+        assert s.get("x", "v", "iq") == before
+        assert any(m[1] in ("logStatusError", "logStatusDiscard") for m in s.messages)
+    finally:
+        s.close()
+
+
+def test_plant_recovers_after_a_refused_step(plant_fmu):
+    """A Discard leaves the state untouched: fixing the input lets the run continue as if nothing happened."""
+    h = 1e-3
+    clean, faulty = Slave(plant_fmu, name="clean"), Slave(plant_fmu, name="faulty")
+    try:
+        for k in range(6):
+            clean.set(iq_ref=1.0)
+            clean.step(k * h, h)
+            faulty.set(iq_ref=1.0)
+            if k == 3:
+                faulty.set(M=-4.55)
+                assert _refused(faulty, k * h, h)[0] == DISCARD
+                faulty.set(M=4.55)
+            faulty.step(k * h, h)
+        assert faulty.get("x", "v", "iq") == clean.get("x", "v", "iq")
+    finally:
+        clean.close()
+        faulty.close()
+
+
+def test_plant_refuses_a_communication_point_off_its_clock(plant_fmu):
+    s = Slave(plant_fmu)
+    try:
+        s.step(0.0, 1e-3)
+        status, text = _refused(s, 0.5, 1e-3)
+        assert status == DISCARD
+        assert "communication point t=0.5 s does not continue the plant's time 0.001 s" in text
+    finally:
+        s.close()
