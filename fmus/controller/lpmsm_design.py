@@ -338,7 +338,7 @@ class Design:
     Iq_max_step: float
     reduced: PiDesign
     exact: PiDesign
-    paper_gains: RegulationResponse
+    paper_gains: RegulationResponse | None
 
 
 def peak_current(plant: PlantEstimate, mu_dr: float, step: float, M: float | None = None) -> float:
@@ -465,31 +465,40 @@ def reduced_regulation_response(plant: PlantEstimate, Kvp: float, Kpp: float, Kp
 
 
 def _solve_pi(residual, guesses, what: str) -> tuple[float, float]:
-    """Solve ``residual(Kpp, Kpi) = (0, 0)`` from the first guess that converges."""
-    last = "no start point"
+    """Solve ``residual(Kpp, Kpi) = (0, 0)`` (relative spec errors) from the first guess that converges.
+
+    The solver works on ``log(Kpp), log(Kpi)`` so both gains stay positive.
+    Gains for which the model is not defined or not stable count as a large
+    residual.  If no start point converges, the closest attempt is reported.
+    """
+    best = (math.inf, "")
     for guess in guesses:
-        def fun(p):
-            if p[0] <= 0 or p[1] <= 0:
-                return [1e3 * (1 + abs(p[0])), 1e3 * (1 + abs(p[1]))]
+        def fun(q):
             try:
-                return residual(p[0], p[1])
-            except DesignError:
+                return residual(math.exp(q[0]), math.exp(q[1]))
+            except (DesignError, OverflowError):
                 return [1e3, 1e3]
-        # solve in log-gains so that both stay positive
-        sol = optimize.root(lambda q: fun(np.exp(q)), np.log(guess), method="hybr", options={"xtol": 1e-13})
+        sol = optimize.root(fun, np.log(guess), method="hybr", options={"xtol": 1e-13})
         kpp, kpi = np.exp(sol.x)
-        r = fun((kpp, kpi))
-        if max(abs(r[0]), abs(r[1])) < 1e-9:
+        try:
+            r = residual(kpp, kpi)
+        except (DesignError, OverflowError) as exc:
+            norm, text = 1e6, f"Kpp={kpp:.4g}, Kpi={kpi:.4g}: {exc}"
+        else:
+            norm = math.hypot(r[0], r[1])
+            text = (f"closest: Kpp={kpp:.4g}, Kpi={kpi:.4g} miss the dip by {100 * r[0]:+.1f}% "
+                    f"and the restore time by {100 * r[1]:+.1f}%")
+        if norm < 1e-9:
             return float(kpp), float(kpi)
-        last = f"ended at Kpp={kpp:.4g}, Kpi={kpi:.4g} with relative errors {r[0]:+.2e}, {r[1]:+.2e}"
-    raise DesignError(f"{what}: no PI gains meet the dip and restore specs ({last})")
+        if norm < best[0]:
+            best = (norm, text)
+    raise DesignError(f"{what}: no position PI gains meet the dip and restore specs ({best[1]})")
 
 
-def _pi_guesses(plant: PlantEstimate, Kvp: float, spec: DesignSpec) -> list[tuple[float, float]]:
-    """Start points for the PI solvers: the published gains, then a coarse grid."""
-    pts = [(PAPER_KPP, PAPER_KPI)]
-    pts += [(kp, ki) for kp in (3.0, 30.0, 100.0, 1.0) for ki in (30.0, 300.0, 3000.0)]
-    return pts
+def _pi_guesses() -> list[tuple[float, float]]:
+    """Start points for the PI solvers: the published gains, then a coarse log grid."""
+    grid = [(kp, ki) for kp in (30.0, 5.0, 100.0, 300.0) for ki in (30.0, 300.0, 3000.0, 3.0)]
+    return [(PAPER_KPP, PAPER_KPI)] + grid
 
 
 def pi_reduced(plant: PlantEstimate, Kvp: float, omega: float, spec: DesignSpec) -> PiDesign:
@@ -504,7 +513,7 @@ def pi_reduced(plant: PlantEstimate, Kvp: float, omega: float, spec: DesignSpec)
         r = reduced_regulation_response(plant, Kvp, kpp, kpi, omega, spec.load_step, spec.restore_fraction)
         return [r.dip / spec.dip - 1.0, r.restore_time / spec.restore_time - 1.0]
 
-    kpp, kpi = _solve_pi(residual, _pi_guesses(plant, Kvp, spec), "reduced-model design")
+    kpp, kpi = _solve_pi(residual, _pi_guesses(), "reduced-model design")
     return PiDesign(method="reduced", Kpp=kpp, Kpi=kpi,
                     model=reduced_regulation_response(plant, Kvp, kpp, kpi, omega, spec.load_step,
                                                       spec.restore_fraction),
@@ -518,10 +527,26 @@ def pi_exact(plant: PlantEstimate, Kvp: float, spec: DesignSpec,
         r = regulation_response(plant, Kvp, kpp, kpi, spec.load_step, spec.restore_fraction)
         return [r.dip / spec.dip - 1.0, r.restore_time / spec.restore_time - 1.0]
 
-    guesses = ([start] if start else []) + _pi_guesses(plant, Kvp, spec)
+    guesses = ([start] if start else []) + _pi_guesses()
     kpp, kpi = _solve_pi(residual, guesses, "full-model design")
     full = regulation_response(plant, Kvp, kpp, kpi, spec.load_step, spec.restore_fraction)
     return PiDesign(method="exact", Kpp=kpp, Kpi=kpi, model=full, full=full)
+
+
+def _check_sampling(plant: PlantEstimate, Kvp: float, pi: PiDesign, spec: DesignSpec) -> None:
+    """Refuse PI gains whose closed-loop poles (eq. 16) are too fast for the sample period.
+
+    The continuous design holds for the 1 kHz redesign only if every pole
+    satisfies ``|p| Ts <= 0.5`` (the same rule as for ``mu_v`` and ``mu_dr``).
+    """
+    _, d2, d1, d0 = regulation_coefficients(plant, Kvp, pi.Kpp, pi.Kpi)
+    fastest = float(max(abs(np.roots([1.0, d2, d1, d0]))))
+    if fastest * spec.Ts > 0.5:
+        raise DesignError(
+            f"{pi.method} design: Kpp={pi.Kpp:.4g}, Kpi={pi.Kpi:.4g} meet dip={spec.dip:g} m and "
+            f"restore={spec.restore_time:g} s only with a closed-loop pole at {fastest:.4g} rad/s, too fast "
+            f"for Ts={spec.Ts:g} s (need |p|*Ts <= 0.5): the dip spec is too tight for this velocity loop"
+        )
 
 
 def design(spec: DesignSpec | None = None) -> Design:
@@ -551,7 +576,12 @@ def design(spec: DesignSpec | None = None) -> Design:
     G_fc = Filter.from_continuous(*ffc_continuous(plant, Kvp, mu_dr), spec.Ts)
     reduced = pi_reduced(plant, Kvp, mu_dr, spec)
     exact = pi_exact(plant, Kvp, spec, start=(reduced.Kpp, reduced.Kpi))
-    paper = regulation_response(plant, Kvp, PAPER_KPP, PAPER_KPI, spec.load_step, spec.restore_fraction)
+    for pi in (reduced, exact):
+        _check_sampling(plant, Kvp, pi, spec)
+    try:
+        paper = regulation_response(plant, Kvp, PAPER_KPP, PAPER_KPI, spec.load_step, spec.restore_fraction)
+    except DesignError:  # the published gains need not suit an overridden plant
+        paper = None
     return Design(spec=spec, mu_v=mu_v, Kvp=Kvp, mu_dr=mu_dr, c1=c1, d2=d2, G_dr=G_dr, G_fc=G_fc,
                   Iq_max_step=peak_current(plant, mu_dr, spec.step), reduced=reduced, exact=exact,
                   paper_gains=paper)

@@ -40,6 +40,7 @@ __all__ = [
     "loop_gain",
     "margins",
     "W_SEARCH_MAX",
+    "two_dof_stable",
 ]
 
 #: Largest weighting factor searched for a stability limit; above it the loop counts as unbounded.
@@ -127,13 +128,16 @@ def characteristic(model: LoopModel, s: np.ndarray, loop: str = "full") -> tuple
 def w_limit(model: LoopModel, loop: str = "full", w_max: float = W_SEARCH_MAX) -> float:
     """Smallest ``w > 0`` at which the loop becomes unstable (``math.inf`` if none up to ``w_max``).
 
+    Returns 0.0 if the loop is unstable already at ``w = 0`` (the 2DOF loop
+    alone does not tolerate the dead time).
+
     Finds the frequencies where ``r(omega) = -A/B`` is real and positive (sign
     changes of ``Im r`` on a log grid, refined with Brent's method) and returns
     the smallest such ``r``.  Requires the ``w = 0`` loop to be stable, which
     is checked for ``loop='full'`` with the Nyquist criterion on ``C_v P``.
     """
-    if loop == "full":
-        _check_2dof_stable(model)
+    if loop == "full" and not two_dof_stable(model):
+        return 0.0
 
     def ratio(omega):
         A, B = characteristic(model, 1j * np.atleast_1d(omega), loop)
@@ -161,8 +165,8 @@ def w_limit(model: LoopModel, loop: str = "full", w_max: float = W_SEARCH_MAX) -
     return best
 
 
-def _check_2dof_stable(model: LoopModel) -> None:
-    """Raise DesignError if the 2DOF loop without observer (w = 0) is unstable.
+def two_dof_stable(model: LoopModel) -> bool:
+    """Whether the 2DOF loop without observer (w = 0) is stable.
 
     Nyquist: ``C_v P`` has a double pole at s = 0 and no others in the right
     half plane; the closed loop is stable when the net encirclement of -1 by
@@ -177,11 +181,7 @@ def _check_2dof_stable(model: LoopModel) -> None:
     turn = np.unwrap(np.angle(f))
     change = turn[-1] - turn[0]
     # stable: change of arg(1 + L) over (0+, inf) equals +pi (-pi at 0+ -> 0 at inf)
-    if abs(change - math.pi) > 0.5:
-        raise DesignError(
-            f"the 2DOF loop alone is unstable at M={model.M:g} kg, tau_d={model.tau_d:g} s "
-            f"(phase of 1+C_v P turns by {math.degrees(change):.0f} deg, expected 180)"
-        )
+    return abs(change - math.pi) < 0.5
 
 
 def w_limit_table(model: LoopModel, tau_d_ms=(0, 1, 2, 3, 4), mass_ratios=(1.0, 1.5, 2.0, 2.5, 3.0),

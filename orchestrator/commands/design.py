@@ -121,6 +121,9 @@ def design_summary(spec: core.DesignSpec, tau_d: float = 2e-3) -> dict:
     }
     for name, r in (("reduced", d.reduced.full), ("exact", d.exact.full), ("paper_gains", d.paper_gains),
                     ("reduced_model", d.reduced.model)):
+        if r is None:  # published gains unstable on an overridden plant
+            r = core.RegulationResponse(dip=math.nan, dip_time=math.nan, restore_time=math.nan,
+                                        fraction=spec.restore_fraction, overshoot=math.nan)
         out[f"dip_{name}_m"] = r.dip
         out[f"dip_time_{name}_s"] = r.dip_time
         out[f"restore_{name}_s"] = r.restore_time
@@ -134,7 +137,8 @@ def design_summary(spec: core.DesignSpec, tau_d: float = 2e-3) -> dict:
                          "lower_gain_margin_db": m.lower_gain_margin_db} for pt, m in marg.items()},
         "w_limit": robust.w_limit_table(model, loop="full"),
         "w_limit_dob_only": robust.w_limit_table(model, loop="dob"),
-        "w_limit_note": "tau_d [ms] -> M/M_nominal -> stability limit of w; null: stable for every "
+        "w_limit_note": "tau_d [ms] -> M/M_nominal -> stability limit of w; 0: unstable already at w = 0; "
+                        "null: stable for every "
                         f"w <= {robust.W_SEARCH_MAX:g}; 'w_limit' is the full loop, 'w_limit_dob_only' the "
                         "observer loop alone",
         "G_dr": {"num": d.G_dr.num, "den": d.G_dr.den, "b": d.G_dr.b, "a": d.G_dr.a},
