@@ -1,0 +1,69 @@
+"""The ``lpmsm design`` command: JSON keys, table, overrides, errors."""
+from __future__ import annotations
+
+import json
+
+import pytest
+
+from orchestrator import cli
+
+KEYS = ["Kvp", "mu_v", "mu_dr", "Iq_max_1cm", "c1", "d2", "Kpp_reduced", "Kpi_reduced", "Kpp_exact",
+        "Kpi_exact", "dip_reduced_m", "restore_reduced_s", "dip_exact_m", "restore_exact_s",
+        "dip_paper_gains_m", "restore_paper_gains_s", "phase_margin_deg", "gain_margin_db", "w_limit"]
+
+
+@pytest.fixture(scope="module")
+def summary():
+    import io
+    from contextlib import redirect_stdout
+    buf = io.StringIO()
+    with redirect_stdout(buf):
+        assert cli.main(["design", "--json"]) == 0
+    return json.loads(buf.getvalue())
+
+
+def test_json_has_required_keys_in_si(summary):
+    assert not set(KEYS) - set(summary)
+    assert summary["Kvp"] == pytest.approx(2.407, abs=1e-3)
+    assert summary["Iq_max_1cm"] == pytest.approx(7.77, abs=5e-3)
+    assert summary["dip_exact_m"] == pytest.approx(10e-6, rel=5e-3)
+    assert summary["restore_exact_s"] == pytest.approx(0.1, rel=5e-3)
+    assert summary["dip_paper_gains_m"] == pytest.approx(9e-6, rel=0.1)
+    assert set(summary["w_limit"]) == {"0", "1", "2", "3", "4"}
+    assert set(summary["w_limit"]["2"]) == {"1", "1.5", "2", "2.5", "3"}
+    assert summary["w_limit"]["0"]["1"] is None  # no finite limit, not NaN
+    assert summary["phase_margin_deg"] == pytest.approx(48.7, abs=1.5)
+
+
+def test_table_lists_paper_and_computed(capsys):
+    assert cli.main(["design"]) == 0
+    out = capsys.readouterr().out
+    assert out.splitlines()[0].split() == ["quantity", "paper", "computed", "difference"]
+    assert "Kpp reduced" in out and "11.7927" in out
+
+
+def test_override_changes_design(capsys):
+    assert cli.main(["design", "--json", "--trc", "0.04", "--M", "5.0"]) == 0
+    s = json.loads(capsys.readouterr().out)
+    assert s["mu_v"] == pytest.approx(250.0)
+    assert s["Iq_max_1cm"] > 7.77
+
+
+@pytest.mark.parametrize("argv, message", [
+    (["--dip", "1e-7"], "too fast for Ts"),
+    (["--restore", "0.01"], "no position PI gains meet the dip and restore specs"),
+    (["--Ts", "0.05"], "too fast for the sample period"),
+    (["--M", "-1"], "plant estimate M"),
+])
+def test_unmeetable_spec_is_one_line_error(capsys, argv, message):
+    assert cli.main(["design", *argv]) == 1
+    captured = capsys.readouterr()
+    assert captured.out == ""
+    lines = captured.err.strip().splitlines()
+    assert len(lines) == 1 and lines[0].startswith("lpmsm: error: ") and message in lines[0]
+
+
+def test_plot_writes_png(tmp_path, capsys):
+    path = tmp_path / "fig6.png"
+    assert cli.main(["design", "--plot", str(path)]) == 0
+    assert path.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"

@@ -1,0 +1,125 @@
+"""Robust-analysis tests (fmus/controller/lpmsm_design_robust.py) against independent references."""
+from __future__ import annotations
+
+import math
+from dataclasses import replace
+
+import numpy as np
+import pytest
+
+from fmus.controller import lpmsm_design as core
+from fmus.controller import lpmsm_design_robust as robust
+
+
+@pytest.fixture(scope="module")
+def model():
+    d = core.design()
+    pl = d.spec.plant
+    return robust.LoopModel(nominal=pl, M=pl.M, D=pl.D, tau_d=2e-3, Kvp=d.Kvp, Kpp=d.reduced.Kpp,
+                            Kpi=d.reduced.Kpi, tau=1e-3)
+
+
+def _pade(tau_d, order=8):
+    """Numerator and denominator of the [order/order] Pade approximant of exp(-s tau_d)."""
+    k = np.arange(order + 1)
+    c = np.array([math.factorial(2 * order - j) * math.factorial(order)
+                  / (math.factorial(2 * order) * math.factorial(j) * math.factorial(order - j)) for j in k])
+    den = (c * tau_d ** k)[::-1]
+    num = (c * (-tau_d) ** k)[::-1]
+    return num, den
+
+
+def _max_real_root(m: robust.LoopModel, w: float, loop: str) -> float:
+    """Largest real part of the closed-loop roots with a Pade(8) dead time (polynomial, independent)."""
+    n = m.nominal
+    Nd, Dd = _pade(m.tau_d) if m.tau_d > 0 else (np.array([1.0]), np.array([1.0]))
+    one_tau = np.array([m.tau, 1.0])
+    f2 = np.polymul(one_tau, one_tau)
+    plant = np.array([m.M, m.D])
+    s2 = np.array([1.0, 0.0, 0.0])
+    obs = w * np.polysub(np.polymul([n.M, n.D], Nd), np.polymul(plant, Dd))
+    if loop == "dob":
+        poly = np.polyadd(np.polymul(np.polymul(plant, Dd), f2), obs)
+    else:
+        base = np.polymul(np.polymul(np.polymul(s2, plant), Dd), f2)
+        ctrl = m.Kvp * n.Kx * n.Kt * np.polymul(np.polymul([n.Kv, m.Kpp, m.Kpi], Nd), f2)
+        poly = np.polyadd(np.polyadd(base, ctrl), np.polymul(s2, obs))
+    return float(np.max(np.roots(poly).real))
+
+
+def _bisect_limit(m, loop, hi=5.0):
+    lo = 0.0
+    if _max_real_root(m, hi, loop) < 0:
+        return math.inf
+    for _ in range(50):
+        mid = 0.5 * (lo + hi)
+        lo, hi = (mid, hi) if _max_real_root(m, mid, loop) < 0 else (lo, mid)
+    return 0.5 * (lo + hi)
+
+
+@pytest.mark.parametrize("loop", ["full", "dob"])
+@pytest.mark.parametrize("ratio, tau_d", [(1.0, 2e-3), (2.0, 2e-3), (3.0, 4e-3), (1.5, 1e-3), (2.0, 0.0)])
+def test_w_limit_matches_pade_root_locus(model, loop, ratio, tau_d):
+    m = replace(model, M=ratio * model.nominal.M, tau_d=tau_d)
+    assert robust.w_limit(m, loop) == pytest.approx(_bisect_limit(m, loop), rel=0.01)
+
+
+def test_dob_limit_without_dead_time_is_routh_bound(model):
+    """tau_d = 0: (1 + tau s)^2 (M s + D) - w dM s = 0, Routh: w < [M + 2 D tau - M tau^2 D/(2 M tau + D tau^2)]/dM."""
+    M, D, tau = 2 * model.nominal.M, model.nominal.D, model.tau
+    bound = (M + 2 * D * tau - M * tau ** 2 * D / (2 * M * tau + D * tau ** 2)) / (M - model.nominal.M)
+    assert robust.w_limit(replace(model, M=M, tau_d=0.0), "dob") == pytest.approx(bound, rel=1e-6)
+
+
+def test_nominal_without_dead_time_has_no_limit(model):
+    assert robust.w_limit(replace(model, tau_d=0.0), "dob") == math.inf
+    assert robust.w_limit(replace(model, tau_d=0.0), "full") == math.inf
+
+
+@pytest.mark.parametrize("loop", ["full", "dob"])
+def test_w_limit_decreases_with_dead_time_and_nominal_mass_binds(model, loop):
+    table = robust.w_limit_table(model, loop=loop)
+    ratios = list(table["0"])
+    for r in ratios:
+        column = [table[td][r] for td in table]
+        assert all(a > b for a, b in zip(column, column[1:])), (r, column)
+    for td in ("1", "2", "3", "4"):  # with dead time the limit grows with M above the nominal mass
+        assert table[td]["1"] < table[td]["1.5"]
+    for td in ("2", "3", "4"):  # from 2 ms on the nominal mass is the binding case (Fig. 6)
+        row = table[td]
+        assert row["1"] < min(row[r] for r in ratios[1:])
+        assert row["1"] < row["1.5"] < row["2"]
+    assert table["2"]["1"] > 0.5  # w = 0.5 is stable for M in [M, 3M] at tau_d = 2 ms
+
+
+def test_unstable_2dof_loop_gives_zero_limit(model):
+    m = replace(model, tau_d=10e-3)
+    assert _max_real_root(m, 0.0, "full") > 0
+    assert not robust.two_dof_stable(m)
+    assert robust.w_limit(m, "full") == 0.0
+
+
+def test_margins_at_controller_output_close_to_paper(model):
+    m = robust.margins(model, 0.5, "controller_output")
+    assert m.phase_margin_deg == pytest.approx(48.7, abs=1.5)
+    # the observer loop alone never reaches |L| = 1 at nominal mass: no gain crossover
+    assert robust.margins(model, 0.5, "dob").phase_margin_deg == math.inf
+
+
+@pytest.mark.parametrize("point", list(robust.BREAK_POINTS))
+def test_margins_consistent_with_loop_gain(model, point):
+    m = robust.margins(model, 0.5, point)
+    if math.isfinite(m.phase_margin_deg):
+        L = robust.loop_gain(model, 0.5, point, np.array([1j * m.gain_crossover_rad_s]))[0]
+        assert abs(L) == pytest.approx(1.0, rel=1e-6)
+        assert 180 + math.degrees(np.angle(L)) == pytest.approx(m.phase_margin_deg % 360, abs=1e-6)
+    if math.isfinite(m.gain_margin_db):
+        L = robust.loop_gain(model, 0.5, point, np.array([1j * m.phase_crossover_rad_s]))[0]
+        assert -20 * math.log10(abs(L)) == pytest.approx(m.gain_margin_db, rel=1e-6)
+        assert abs(np.angle(L)) == pytest.approx(math.pi, abs=1e-6)
+
+
+def test_gain_margin_of_dob_loop_is_its_w_limit(model):
+    """The observer loop is linear in w: GM(w) = 20 log10(w_limit / w)."""
+    gm = robust.margins(model, 0.5, "dob").gain_margin_db
+    assert gm == pytest.approx(20 * math.log10(robust.w_limit(model, "dob") / 0.5), rel=1e-6)
