@@ -1,0 +1,151 @@
+"""pythonfmu slave ``DisturbanceObserver``: robust disturbance observer, compensation and identifier.
+
+This script only declares the FMI variables and calls the pure model in
+``lpmsm_observer_model`` (shipped beside it).
+
+Timing contract: ``do_step(t, h)`` samples the inputs set before the call,
+computes that sample's outputs (the observer equation and the compensation of
+the same sample are solved together exactly) and holds them over ``[t, t+h]``.
+After ``exit_initialization_mode`` the outputs already hold the first sample's
+values for the initial inputs (a preview that does not advance the state).
+``h`` must equal the parameter ``Ts`` (relative tolerance 1e-6); another step
+is refused with a logged reason and fmi2Discard.
+"""
+from __future__ import annotations
+
+import math
+
+from pythonfmu import Boolean, DefaultExperiment, Fmi2Causality, Fmi2Initial, Fmi2Slave, \
+    Fmi2Variability, Integer, Real
+from pythonfmu.enums import Fmi2Status
+
+from lpmsm_observer_model import DisturbanceObserver as ObserverModel
+from lpmsm_observer_model import ObserverParams
+
+_STEP_RTOL = 1e-6
+_TUNABLE = Fmi2Variability.tunable
+_FIXED = Fmi2Variability.fixed
+
+#: (name, FMI type, description, variability) of every parameter, in ObserverParams' units.
+_PARAMETERS = (
+    ("M", Real, "nominal moving mass of the inverse model [kg]", _FIXED),
+    ("D", Real, "nominal viscous damping of the inverse model [kg/s]", _FIXED),
+    ("Kt", Real, "nominal force constant [N/A]", _FIXED),
+    ("tau", Real, "time constant of the realizable differentiator s/(1+tau s), of G_sc and of w(s) [s]", _FIXED),
+    ("w", Real, "compensation weight w of w(s) = w/(1+tau s) [1], in [0, 1]", _TUNABLE),
+    ("Ts", Real, "sample period [s]; must equal the communication step", _FIXED),
+    ("use_gsc", Boolean, "signal conditioning G_sc(s) = 1/(1+tau s) on (false: G_sc = 1 everywhere)", _FIXED),
+    ("gsc_placement", Integer, "where G_sc acts: 0 = observer command branch (compensation and identifier, "
+     "eq. 38), 1 = identifier signal only", _FIXED),
+    ("identify", Integer, "parameter identifier: 0 = off, 1 = mass (eq. 41), 2 = mass and damping (eq. 39-40)",
+     _FIXED),
+    ("p0_M", Real, "initial RLS covariance of the mass estimate [(s/m)^2]", _FIXED),
+    ("p0_D", Real, "initial RLS covariance of the damping estimate [1/m^2]", _FIXED),
+    ("lam", Real, "RLS forgetting factor per updating sample [1], in (0, 1]", _FIXED),
+    ("excitation", Real, "velocity threshold [m/s]: estimates are held while |v| <= excitation", _TUNABLE),
+    ("i_max", Real, "current limit on the total command iq_ref [A] (inverter peak 7.5 A)", _TUNABLE),
+    ("hold_correction", Boolean, "identifier: correct the trapezoidal integral of the command for the plant's "
+     "zero-order hold, y -= Kt*Ts/2*iq_ref", _FIXED),
+)
+_CASTS = {Real: float, Integer: int, Boolean: bool}
+
+
+class DisturbanceObserver(Fmi2Slave):
+    """Disturbance observer with weighted compensation w(s) and RLS identifier of the mass and damping change."""
+
+    author = "lpmsm-cosim project"
+    version = "1.0.0"
+    description = ("Su & Liaw (2006) robust disturbance observer: inverse nominal model (M s + D)/(Kt (1+tau s)), "
+                   "signal conditioning G_sc = 1/(1+tau s), compensation w(s) = w/(1+tau s), current limit, "
+                   "and RLS identifier of dM, dD from the integrated observer equation (eq. 38-41). Tustin at Ts; "
+                   "SI units.")
+    default_experiment = DefaultExperiment(start_time=0.0, stop_time=0.5, step_size=1e-3)
+
+    def __init__(self, **kwargs):
+        super().__init__(**kwargs)
+        defaults = ObserverParams()
+        for name, *_ in _PARAMETERS:
+            setattr(self, name, getattr(defaults, name))
+        self.iq_c = 0.0
+        self.v = 0.0
+        self.x = 0.0
+        self.iq_ref = 0.0
+        self.iq_comp = 0.0
+        self.eps_d = 0.0
+        self.eps_id = 0.0
+        self.dM_hat = 0.0
+        self.dD_hat = 0.0
+        self._model = None
+        self._dirty = False
+        self._error = None
+
+        inp = dict(causality=Fmi2Causality.input, variability=Fmi2Variability.continuous)
+        self.register_variable(Real("iq_c", description="controller current command [A]", **inp))
+        self.register_variable(Real("v", description="measured velocity [m/s]", **inp))
+        self.register_variable(Real("x", description="measured position [m]", **inp))
+        out = dict(causality=Fmi2Causality.output, variability=Fmi2Variability.discrete, initial=Fmi2Initial.exact)
+        self.register_variable(Real("iq_ref", description="total current command to the plant, iq_c + iq_comp "
+                                    "after the current limit i_max [A]", **out))
+        self.register_variable(Real("iq_comp", description="compensation current w(s) eps_d [A]", **out))
+        self.register_variable(Real("eps_d", description="estimated disturbance current used by the compensation "
+                                    "[A]", **out))
+        self.register_variable(Real("eps_id", description="estimated disturbance current used by the identifier "
+                                    "[A] (differs from eps_d only with gsc_placement = 1)", **out))
+        self.register_variable(Real("dM_hat", description="identified mass change [kg]", **out))
+        self.register_variable(Real("dD_hat", description="identified damping change [kg/s]", **out))
+        for name, kind, text, variability in _PARAMETERS:
+            self.register_variable(kind(name, description=text, causality=Fmi2Causality.parameter,
+                                        variability=variability, setter=self._setter(name)))
+
+    def _setter(self, name):
+        def set_value(value):
+            setattr(self, name, value)
+            self._dirty = True
+        return set_value
+
+    def _params(self) -> ObserverParams:
+        return ObserverParams(**{name: _CASTS[kind](getattr(self, name)) for name, kind, *_ in _PARAMETERS})
+
+    def _fail(self, reason: str) -> bool:
+        self.log(f"DisturbanceObserver: {reason}", Fmi2Status.error)
+        return False
+
+    def exit_initialization_mode(self):
+        try:
+            self._model = ObserverModel(self._params())
+            self._dirty = False
+            self._error = None
+            self._publish(commit=False)
+        except Exception as exc:  # reported here and again on every do_step (pythonfmu cannot return an error)
+            self._error = f"initialization failed: {exc}"
+            self._fail(self._error)
+
+    def _publish(self, *, commit: bool) -> str | None:
+        """Compute the current sample's outputs from the inputs; return a reason when refused."""
+        u = (self.iq_c, self.v, self.x)
+        for name, value in zip(("iq_c", "v", "x"), u):
+            if not math.isfinite(value):
+                return f"input {name} is not finite ({value!r})"
+        y = self._model.step(*u, commit=commit)
+        if not all(map(math.isfinite, y)):
+            return f"non-finite output (iq_ref, iq_comp, eps_d, eps_id, dM_hat, dD_hat) = {y!r}"
+        self.iq_ref, self.iq_comp, self.eps_d, self.eps_id, self.dM_hat, self.dD_hat = y
+        return None
+
+    def do_step(self, current_time, step_size):
+        try:
+            if self._error is not None:
+                return self._fail(self._error)
+            Ts = self._model.params.Ts
+            if abs(step_size - Ts) > _STEP_RTOL * Ts:
+                return self._fail(f"communication step {step_size!r} s at t={current_time!r} s differs from "
+                                  f"the sample period Ts={Ts!r} s the filters are discretized for")
+            if self._dirty:
+                self._model.retune(self._params())
+                self._dirty = False
+            reason = self._publish(commit=True)
+            if reason is not None:
+                return self._fail(f"{reason} at t={current_time!r} s")
+            return True
+        except Exception as exc:
+            return self._fail(f"{type(exc).__name__}: {exc} at t={current_time!r} s")

@@ -1,0 +1,337 @@
+"""Robust disturbance observer and parameter identifier of Su & Liaw (2006): the mathematics of ``DisturbanceObserver``.
+
+Pure Python (no FMI imports, no numpy in the per-sample path).  Shipped inside
+the observer FMU as the top-level module ``lpmsm_observer_model``; importable
+in the project as ``fmus.observer.lpmsm_observer_model``.
+
+Continuous equations (Section IV-A), nominal ``M, D, Kt``::
+
+    eps_d  = G_sc(s) iq_ref - (M s + D) / (Kt (1 + tau s)) v        [A]   estimated disturbance current
+    iq_comp = w(s) eps_d,  w(s) = w / (1 + tau s)                    [A]   compensation current
+    iq_ref = sat(iq_c + iq_comp, +-i_max)                             [A]   total command to the plant
+
+with ``G_sc(s) = 1/(1 + tau s)`` (or 1).  For the true plant
+``Kt iq = M_true dv/dt + D_true v + f_load`` and ``G_sc`` on the command branch
+this gives eq. (38): ``Kt eps_d + Kt tau d(eps_d)/dt = dM dv/dt + dD v + f_load``.
+
+Discretization and the same-sample solution
+--------------------------------------------
+Every filter is the Tustin transform at ``Ts`` in transposed direct form,
+``y_k = b0 u_k + s_k``.  All three have direct feedthrough, so within one
+sample ``eps_d``, ``iq_comp`` and ``iq_ref`` are coupled by
+
+.. math:: \\varepsilon = g_0 i_{ref} + s_G - h_v, \\quad
+          i_{comp} = f_0 w \\varepsilon + s_W, \\quad i_{ref} = i_c + i_{comp}
+
+(``h_v = h_0 v_k + s_H`` is the inverse-model output), a scalar linear
+equation solved exactly each sample:
+
+.. math:: \\varepsilon = \\frac{g_0 (i_c + s_W) + s_G - h_v}{1 - g_0 f_0 w}
+
+If ``|i_c + i_comp| > i_max`` the command is the limit ``+-i_max`` and
+``eps_d`` is computed from it (no loop then); since the loop gain
+``g_0 f_0 w < 1``, the limited values still satisfy
+``iq_ref = sat(iq_c + iq_comp)`` exactly.
+
+Where ``G_sc`` acts (``gsc_placement``; Fig. 2 of the paper is missing)
+------------------------------------------------------------------------
+0. on the observer's command branch: compensation and identifier use the same
+   ``G_sc``-filtered estimate (the reading of eq. 38);
+1. on the identifier's signal only: the compensation uses the estimate with
+   ``G_sc = 1``, the identifier its own ``G_sc``-filtered estimate ``eps_id``.
+
+``use_gsc = False`` means ``G_sc = 1`` everywhere.
+
+Identifier (eq. 39-41)
+----------------------
+Integrated form of eq. (38).  Like the filters, the identifier takes the
+drive to be at rest before the first sample (index 0: every signal zero, the
+position ``x_0``), and integrates with the trapezoidal rule that matches the
+Tustin filters::
+
+    y_k   = Kt * I_k + Kt tau eps_id,k - [hold_correction] Kt (Ts/2) iq_ref,k     [N s]
+    I_k   = sum_{j=0..k} (Ts/2) (eps_id,j + eps_id,j-1),   eps_id,-1 = 0          [A s]
+    Psi_k = [v_k, x_k - x_0]        (mass only: [v_k])
+    y_k   = [dM, dD] . Psi_k + e_k
+
+estimated by recursive least squares with forgetting factor ``lam``; no
+derivative of ``v`` is used.
+
+Why the hold correction: the Tustin observer implies the trapezoidal
+integral of the command, ``sum (Ts/2)(iq_j + iq_j-1)``, but the plant holds
+each command over its sample (zero-order hold), so the force it actually
+integrates is ``Ts sum_{j<k} iq_j``.  The two differ by ``(Ts/2) iq_ref,k``,
+which would enter ``y`` as a model error ``Kt (Ts/2) iq_ref`` (the same kind of
+error that ``G_sc = 1`` leaves with ``tau`` in place of ``Ts/2``).  Subtracting
+it makes the integrated equation exact up to O(Ts^2) for a plant that follows
+the held command.  Set ``hold_correction = False`` for a plant whose current is
+not held over the sample.
+
+The update is skipped (estimates held) while ``|v_k| <= excitation``: at
+rest the regression holds no new information and the covariance would wind
+up under forgetting.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, fields
+
+__all__ = ["ObserverParams", "DisturbanceObserver", "IDENTIFY_OFF", "IDENTIFY_MASS",
+           "IDENTIFY_MASS_AND_DAMPING", "FIXED_PARAMETERS"]
+
+IDENTIFY_OFF = 0
+IDENTIFY_MASS = 1
+IDENTIFY_MASS_AND_DAMPING = 2
+
+#: Parameters that shape the filters or the identifier's structure; fixed after initialization.
+FIXED_PARAMETERS = ("M", "D", "Kt", "tau", "Ts", "use_gsc", "gsc_placement", "identify", "p0_M", "p0_D", "lam",
+                    "hold_correction")
+
+
+@dataclass(frozen=True, slots=True, kw_only=True)
+class ObserverParams:
+    """Parameters of the disturbance observer and identifier (defaults: the paper's).
+
+    Parameters
+    ----------
+    M : float
+        Nominal mass in kg of the inverse model.
+    D : float
+        Nominal viscous damping in kg/s of the inverse model.
+    Kt : float
+        Nominal force constant in N/A.
+    tau : float
+        Time constant in s of the realizable differentiator, of ``G_sc`` and of ``w(s)``.
+    w : float
+        Compensation weight of ``w(s) = w/(1+tau s)``, in [0, 1].
+    Ts : float
+        Sample period in s.
+    use_gsc : bool
+        ``G_sc(s) = 1/(1+tau s)`` when True, ``G_sc = 1`` everywhere when False.
+    gsc_placement : int
+        0: ``G_sc`` on the observer's command branch (compensation and identifier);
+        1: on the identifier's signal only.
+    identify : int
+        0 off, 1 mass only (eq. 41), 2 mass and damping (eq. 39-40).
+    p0_M : float
+        Initial RLS covariance of the mass estimate, in (s/m)^2.
+    p0_D : float
+        Initial RLS covariance of the damping estimate, in 1/m^2.
+    lam : float
+        RLS forgetting factor in (0, 1] per updating sample.
+    excitation : float
+        Velocity threshold in m/s: the estimates are held while ``|v| <= excitation``.
+    i_max : float
+        Current limit in A applied to the total command ``iq_ref``.
+    hold_correction : bool
+        Correct the identifier's integral for the zero-order hold of the
+        command by the plant (see the module notes).
+
+    Raises
+    ------
+    ValueError
+        Listing every parameter that is out of range.
+    """
+
+    M: float = 4.55
+    D: float = 56.875
+    Kt: float = 35.44
+    tau: float = 1e-3
+    w: float = 0.5
+    Ts: float = 1e-3
+    use_gsc: bool = True
+    gsc_placement: int = 0
+    identify: int = IDENTIFY_MASS
+    p0_M: float = 1e6
+    p0_D: float = 1e10
+    lam: float = 0.999
+    excitation: float = 1e-3
+    i_max: float = 7.5
+    hold_correction: bool = True
+
+    def __post_init__(self) -> None:
+        problems: list[str] = []
+
+        def finite(name):
+            value = getattr(self, name)
+            ok = isinstance(value, (int, float)) and not isinstance(value, bool) and math.isfinite(value)
+            if not ok:
+                problems.append(f"{name}={value!r} must be a finite number")
+            return ok
+
+        for name in ("M", "Kt", "tau", "Ts", "p0_M", "p0_D", "i_max"):
+            if finite(name) and not getattr(self, name) > 0.0:
+                problems.append(f"{name}={getattr(self, name)!r} must be > 0")
+        for name in ("D", "excitation"):
+            if finite(name) and getattr(self, name) < 0.0:
+                problems.append(f"{name}={getattr(self, name)!r} must be >= 0")
+        if finite("w") and not 0.0 <= self.w <= 1.0:
+            problems.append(f"w={self.w!r} must lie in [0, 1]")
+        if finite("lam") and not 0.0 < self.lam <= 1.0:
+            problems.append(f"lam={self.lam!r} must lie in (0, 1]")
+        if self.gsc_placement not in (0, 1):
+            problems.append(f"gsc_placement={self.gsc_placement!r} must be 0 (command branch) or 1 (identifier only)")
+        if self.identify not in (IDENTIFY_OFF, IDENTIFY_MASS, IDENTIFY_MASS_AND_DAMPING):
+            problems.append(f"identify={self.identify!r} must be 0 (off), 1 (mass) or 2 (mass and damping)")
+        if problems:
+            raise ValueError("invalid observer parameters: " + "; ".join(problems))
+
+    def changes(self, **values) -> "ObserverParams":
+        """A copy with ``values`` replaced (validated again)."""
+        current = {f.name: getattr(self, f.name) for f in fields(self)}
+        unknown = sorted(set(values) - set(current))
+        if unknown:
+            raise ValueError(f"unknown observer parameters {unknown}; expected some of {sorted(current)}")
+        current.update(values)
+        return ObserverParams(**current)
+
+    def lowpass(self) -> tuple[float, float]:
+        """Tustin of ``1/(1+tau s)``: ``(b0, a1)``, with ``b1 = b0``, ascending powers of z^-1."""
+        k = 2.0 * self.tau / self.Ts
+        return 1.0 / (1.0 + k), (1.0 - k) / (1.0 + k)
+
+    def inverse_model(self) -> tuple[float, float, float]:
+        """Tustin of ``(M s + D)/(Kt (1+tau s))``: ``(b0, b1, a1)``, in A/(m/s)."""
+        k = 2.0 / self.Ts
+        den = 1.0 + self.tau * k
+        return ((self.M * k + self.D) / (self.Kt * den), (self.D - self.M * k) / (self.Kt * den),
+                (1.0 - self.tau * k) / den)
+
+
+class DisturbanceObserver:
+    """State and per-sample update of the observer, compensation and identifier.
+
+    Parameters
+    ----------
+    params : ObserverParams
+        Nominal model, filters and identifier settings.
+    """
+
+    __slots__ = ("params", "_c0", "_ca1", "_h0", "_h1", "_sG", "_sGi", "_sH", "_sW",
+                 "_gsc_comp", "_gsc_id", "_first", "_x0", "_e_prev", "_sum", "_dM", "_dD", "_p11", "_p12", "_p22")
+
+    def __init__(self, params: ObserverParams) -> None:
+        self.params = params
+        self._c0, self._ca1 = params.lowpass()
+        self._h0, self._h1, _ = params.inverse_model()
+        self._gsc_comp = params.use_gsc and params.gsc_placement == 0
+        self._gsc_id = params.use_gsc and params.gsc_placement == 1
+        self._sG = 0.0   # G_sc state, command branch
+        self._sGi = 0.0  # G_sc state, identifier branch (placement 1)
+        self._sH = 0.0   # inverse-model state
+        self._sW = 0.0   # w(s) state
+        self._first = True
+        self._x0 = self._e_prev = self._sum = 0.0
+        self._dM = 0.0
+        self._dD = 0.0
+        self._p11 = params.p0_M
+        self._p12 = 0.0
+        self._p22 = params.p0_D
+
+    def retune(self, params: ObserverParams) -> None:
+        """Switch to new tunable parameters (``w``, ``excitation``, ``i_max``), keeping the state.
+
+        Raises
+        ------
+        ValueError
+            If a parameter of :data:`FIXED_PARAMETERS` differs.
+        """
+        for name in FIXED_PARAMETERS:
+            if getattr(params, name) != getattr(self.params, name):
+                raise ValueError(f"parameter {name} is fixed after initialization "
+                                 f"({getattr(self.params, name)!r} -> {getattr(params, name)!r})")
+        self.params = params
+
+    def step(self, iq_c: float, v: float, x: float, *, commit: bool = True
+             ) -> tuple[float, float, float, float, float, float]:
+        """Outputs of the sample whose inputs are given; advance the state when ``commit``.
+
+        Parameters
+        ----------
+        iq_c : float
+            Controller current command in A.
+        v : float
+            Measured velocity in m/s.
+        x : float
+            Measured position in m.
+        commit : bool
+            False computes the outputs without changing the state (a preview).
+
+        Returns
+        -------
+        iq_ref, iq_comp, eps_d, eps_id : float
+            Total command after the limit, compensation ``w(s) eps_d``, disturbance
+            estimate used by the compensation, and the one used by the identifier, all in A.
+        dM_hat, dD_hat : float
+            Identified mass change in kg and damping change in kg/s.
+        """
+        p = self.params
+        c0 = self._c0
+        hv = self._h0 * v + self._sH              # (M s + D)/(Kt (1+tau s)) v
+        if self._gsc_comp:
+            g0, sG = c0, self._sG
+        else:
+            g0, sG = 1.0, 0.0
+        wf0 = p.w * c0
+        sW = self._sW
+        eps = (g0 * (iq_c + sW) + sG - hv) / (1.0 - g0 * wf0)
+        comp = wf0 * eps + sW
+        iq_ref = iq_c + comp
+        i_max = p.i_max
+        if iq_ref > i_max or iq_ref < -i_max:
+            iq_ref = i_max if iq_ref > 0.0 else -i_max
+            eps = g0 * iq_ref + sG - hv
+            comp = wf0 * eps + sW
+        if self._gsc_id:
+            eps_id = c0 * iq_ref + self._sGi - hv
+        else:
+            eps_id = eps
+        dM, dD = self._dM, self._dD
+        if p.identify != IDENTIFY_OFF:
+            dM, dD = self._identify(eps_id, iq_ref, v, x, commit)
+        if commit:
+            ca1 = self._ca1
+            if self._gsc_comp:
+                self._sG = c0 * iq_ref - ca1 * (g0 * iq_ref + sG)
+            if self._gsc_id:
+                self._sGi = c0 * iq_ref - ca1 * eps_id - ca1 * hv
+            self._sH = self._h1 * v - ca1 * hv
+            self._sW = wf0 * eps - ca1 * comp
+        return iq_ref, comp, eps, eps_id, dM, dD
+
+    def _identify(self, eps: float, iq_ref: float, v: float, x: float, commit: bool) -> tuple[float, float]:
+        """One RLS sample of eq. (39)-(41) on the integrated observer equation."""
+        p = self.params
+        x0 = x if self._first else self._x0
+        total = self._sum + 0.5 * p.Ts * (eps + self._e_prev)   # trapezoidal integral of eps_id, A s
+        dM, dD = self._dM, self._dD
+        if abs(v) > p.excitation:
+            y = p.Kt * (total + p.tau * eps)                    # eq. (39), N s
+            if p.hold_correction:
+                y -= p.Kt * 0.5 * p.Ts * iq_ref
+            f1 = v
+            lam = p.lam
+            if p.identify == IDENTIFY_MASS:
+                p11 = self._p11
+                pf1 = p11 * f1
+                k1 = pf1 / (lam + f1 * pf1)
+                dM = dM + k1 * (y - dM * f1)                    # eq. (41)
+                if commit:
+                    self._p11 = (p11 - k1 * pf1) / lam
+            else:
+                f2 = x - x0
+                p11, p12, p22 = self._p11, self._p12, self._p22
+                pf1 = p11 * f1 + p12 * f2
+                pf2 = p12 * f1 + p22 * f2
+                den = lam + f1 * pf1 + f2 * pf2
+                k1, k2 = pf1 / den, pf2 / den
+                err = y - dM * f1 - dD * f2                     # eq. (40)
+                dM, dD = dM + k1 * err, dD + k2 * err
+                if commit:
+                    self._p11 = (p11 - k1 * pf1) / lam
+                    self._p12 = (p12 - k1 * pf2) / lam
+                    self._p22 = (p22 - k2 * pf2) / lam
+        if commit:
+            self._sum, self._e_prev, self._dM, self._dD = total, eps, dM, dD
+            self._x0, self._first = x0, False
+        return dM, dD
