@@ -1,6 +1,6 @@
 """LPMSM plant with its inverter current loop: the pure mathematics of the plant FMU.
 
-Numpy/scipy only, no FMI imports.  Shipped inside the ``LpmsmPlant`` FMU as the
+Numpy only (no scipy, no FMI imports).  Shipped inside the ``LpmsmPlant`` FMU as the
 top-level module ``lpmsm_plant_model`` (a name unique to this FMU, since FMUs
 share the host interpreter's ``sys.modules``); the project imports it as
 ``fmus.plant.lpmsm_plant_model``.
@@ -48,7 +48,6 @@ import random
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.linalg import expm
 
 __all__ = [
     "PlantParameterError",
@@ -56,6 +55,8 @@ __all__ = [
     "Discretization",
     "PlantState",
     "discretize",
+    "expm",
+    "zoh",
     "step_ticks",
     "advance",
     "ticks_in",
@@ -177,6 +178,29 @@ def _system(p: PlantParameters) -> tuple[np.ndarray, np.ndarray]:
                       [0.0, -p.Ke / p.L, -p.R / p.L]])
         B = np.array([[0.0, 0.0], [0.0, -b], [1.0 / p.L, 0.0]])
     return A, B
+
+
+def expm(a: np.ndarray) -> np.ndarray:
+    """Matrix exponential by scaling and squaring of a Taylor series (numpy only).
+
+    ``a`` is scaled by ``2**-s`` until its infinity norm is at most 1/4; the
+    Taylor series is then summed to 20 terms (truncation below 1e-30 relative)
+    and squared ``s`` times.  The plant needs no scipy: scipy's Fortran runtime
+    aborts some non-Python hosts at exit after the embedded interpreter ends.
+    """
+    norm = float(np.max(np.sum(np.abs(a), axis=1))) if a.size else 0.0
+    if not math.isfinite(norm):
+        raise PlantParameterError("matrix exponential of a non-finite matrix")
+    s = max(0, math.ceil(math.log2(norm / 0.25))) if norm > 0.25 else 0
+    a = a / 2.0 ** s
+    result = np.eye(a.shape[0])
+    term = np.eye(a.shape[0])
+    for k in range(1, 21):
+        term = term @ a / k
+        result = result + term
+    for _ in range(s):
+        result = result @ result
+    return result
 
 
 def zoh(p: PlantParameters, dt: float) -> tuple[tuple[float, ...], tuple[float, ...]]:

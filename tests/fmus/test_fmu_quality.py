@@ -4,6 +4,7 @@ from __future__ import annotations
 import json
 import math
 import re
+import shutil
 import subprocess
 import sys
 import sysconfig
@@ -165,6 +166,55 @@ def test_loads_alone_in_a_fresh_interpreter(fmu, isolated_site):
     finally:
         ref.close()
     assert report["outputs"] == expected
+
+
+@pytest.fixture(scope="module")
+def c_host(tmp_path_factory) -> Path:
+    """The minimal C FMI host of ``fmi2_c_host.c``, compiled with the machine's C compiler."""
+    cc = shutil.which("gcc") or shutil.which("cc")
+    if cc is None:
+        pytest.skip("no C compiler on this machine: cannot build the C host")
+    exe = tmp_path_factory.mktemp("c_host") / "fmi2_c_host"
+    subprocess.run([cc, "-O1", "-Wall", "-Werror", "-o", str(exe), str(Path(__file__).with_name("fmi2_c_host.c")),
+                    "-ldl"], check=True, capture_output=True)
+    return exe
+
+
+def _libpython() -> Path:
+    lib = Path(sysconfig.get_config_var("LIBDIR") or "") / (sysconfig.get_config_var("LDLIBRARY") or "")
+    if not sysconfig.get_config_var("Py_ENABLE_SHARED") or not lib.is_file():
+        pytest.skip(f"this Python has no shared libpython ({lib}); a non-Python host cannot embed it")
+    return lib
+
+
+def test_runs_in_a_non_python_host(fmu, c_host, isolated_site, tmp_path):
+    """A C program loads the FMU's shared library with libpython preloaded (docs/fmus.md), steps it,
+    gets the same outputs as fmpy, and exits cleanly (no crash when the embedded interpreter ends)."""
+    md = read_model_description(str(fmu))
+    h, n, drive = _step_size(md), 10, _inputs(md, 1e-3)
+    with zipfile.ZipFile(fmu) as z:
+        z.extractall(tmp_path)
+    vr = {v.name: v.valueReference for v in md.modelVariables}
+    outs = _outputs(md)
+    lib = tmp_path / "binaries" / "linux64" / f"{md.coSimulation.modelIdentifier}.so"
+    env = {"PATH": "/usr/bin:/bin", "LD_PRELOAD": str(_libpython()), "PYTHONHOME": sys.base_prefix,
+           "PYTHONPATH": str(isolated_site),
+           "PYTHONNOUSERSITE": "1"}
+    proc = subprocess.run(
+        [str(c_host), str(lib), md.guid, (tmp_path / "resources").as_uri(), repr(h), str(n),
+         ",".join(f"{vr[k]}={v!r}" for k, v in drive.items()), ",".join(str(vr[o]) for o in outs)],
+        capture_output=True, text=True, timeout=120, env=env)
+    assert proc.returncode == 0, f"exit {proc.returncode}: {proc.stderr[-1500:]}"
+    got = [float(line) for line in proc.stdout.split()]
+    ref = Slave(fmu, name="reference")
+    try:
+        for k in range(n):
+            ref.set(**drive)
+            ref.step(k * h, h)
+        expected = ref.get(*outs)
+    finally:
+        ref.close()
+    assert got == expected
 
 
 # -- errors become logged messages and fmi2Discard, never a silent fmi2Fatal (plant) ----------
