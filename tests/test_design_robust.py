@@ -110,11 +110,11 @@ def test_margins_at_controller_output_close_to_paper(model):
 def test_margins_consistent_with_loop_gain(model, point):
     m = robust.margins(model, 0.5, point)
     if math.isfinite(m.phase_margin_deg):
-        L = robust.loop_gain(model, 0.5, point, np.array([1j * m.gain_crossover_rad_s]))[0]
+        L = robust.loop_gain(model, 0.5, point, np.array([m.gain_crossover_rad_s]))[0]
         assert abs(L) == pytest.approx(1.0, rel=1e-6)
         assert 180 + math.degrees(np.angle(L)) == pytest.approx(m.phase_margin_deg % 360, abs=1e-6)
     if math.isfinite(m.gain_margin_db):
-        L = robust.loop_gain(model, 0.5, point, np.array([1j * m.phase_crossover_rad_s]))[0]
+        L = robust.loop_gain(model, 0.5, point, np.array([m.phase_crossover_rad_s]))[0]
         assert -20 * math.log10(abs(L)) == pytest.approx(m.gain_margin_db, rel=1e-6)
         assert abs(np.angle(L)) == pytest.approx(math.pi, abs=1e-6)
 
@@ -123,3 +123,62 @@ def test_gain_margin_of_dob_loop_is_its_w_limit(model):
     """The observer loop is linear in w: GM(w) = 20 log10(w_limit / w)."""
     gm = robust.margins(model, 0.5, "dob").gain_margin_db
     assert gm == pytest.approx(20 * math.log10(robust.w_limit(model, "dob") / 0.5), rel=1e-6)
+
+
+def _simulate_discrete(m: robust.LoopModel, w: float, steps: int = 3000) -> np.ndarray:
+    """Sampled-data loop stepped sample by sample (independent of the transfer-function algebra).
+
+    Plant: exact ZOH of M dv/dt + D v = Kt iq, x' = v, with iq delayed by tau_d/Ts samples.
+    Controller: iq_c = Kvp Kx (-(Kpp x + integral) - Kv v), Tustin integral of Kpi x.
+    Observer: iq* = iq_c + w F(eps), eps = F(iq*) - Q(v), solved for iq* within the sample.
+    Returns |x| over time after an initial position error of 1 um.
+    """
+    from scipy.linalg import expm
+    n, T = m.nominal, m.Ts
+    Ac = np.array([[0.0, 1.0], [0.0, -m.D / m.M]])
+    Bc = np.array([[0.0], [n.Kt / m.M]])
+    E = expm(np.block([[Ac, Bc], [np.zeros((1, 3))]]) * T)
+    Phi, Gam = E[:2, :2], E[:2, 2]
+    fb, fa = core.tustin([1.0], [m.tau, 1.0], T)
+    qb, qa = core.tustin([n.M / n.Kt, n.D / n.Kt], [m.tau, 1.0], T)
+    delay = [0.0] * int(round(m.tau_d / T))
+    state = np.array([1e-6, 0.0])
+    integ, xprev = 0.0, 1e-6
+    g_in = g_out = 0.0       # F on iq*: previous input/output
+    q_in = q_out = 0.0       # Q on v
+    w_in = w_out = 0.0       # F on eps
+    out = []
+    for _ in range(steps):
+        x, v = state
+        integ += m.Kpi * T / 2 * (x + xprev)
+        xprev = x
+        iq_c = m.Kvp * n.Kx * (-(m.Kpp * x + integ) - n.Kv * v)
+        qv = qb[0] * v + qb[1] * q_in - qa[1] * q_out
+        # y = b0 u + b1 u_prev - a1 y_prev for each first-order filter; solve the implicit iq*
+        sg = fb[1] * g_in - fa[1] * g_out
+        sw = fb[1] * w_in - fa[1] * w_out
+        iq = (iq_c + w * (fb[0] * (sg - qv) + sw)) / (1.0 - w * fb[0] * fb[0])
+        g = fb[0] * iq + sg
+        eps = g - qv
+        comp = fb[0] * eps + sw
+        g_in, g_out, q_in, q_out, w_in, w_out = iq, g, v, qv, eps, comp
+        delay.append(iq)
+        applied = delay.pop(0)
+        state = Phi @ state + Gam * applied
+        out.append(abs(x))
+    return np.array(out)
+
+
+@pytest.mark.parametrize("ratio, tau_d", [(1.0, 2e-3), (3.0, 2e-3), (1.0, 4e-3), (2.0, 1e-3)])
+def test_discrete_w_limit_matches_time_simulation(model, ratio, tau_d):
+    m = replace(model, M=ratio * model.nominal.M, tau_d=tau_d, Ts=1e-3)
+    lim = robust.w_limit(m, "full")
+    below = _simulate_discrete(m, 0.97 * lim)
+    above = _simulate_discrete(m, 1.03 * lim)
+    assert below[-500:].max() < below[:500].max()   # decays
+    assert above[-500:].max() > above[:500].max()   # grows
+
+
+def test_discrete_needs_whole_samples_of_dead_time(model):
+    with pytest.raises(core.DesignError, match="whole number of samples"):
+        robust.w_limit(replace(model, tau_d=1.5e-3, Ts=1e-3))

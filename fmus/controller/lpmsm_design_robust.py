@@ -1,24 +1,33 @@
 """Robust-control analysis of the drive with dead time (paper Section IV-A, eq. 35, Fig. 6).
 
-Continuous-time analysis with the dead time as the exact factor ``exp(-s tau_d)``
-evaluated on the imaginary axis (no Pade approximation).  Not shipped in the
-FMUs (it needs nothing from them); imports the design core.
+Not shipped in the FMUs; imports the design core.  Two models of the same loop:
 
-Loop model (SI, volt scaling at the sensors as in :mod:`lpmsm_design`)::
+- **continuous** (``Ts=None``, the default): every block continuous, the dead
+  time the exact factor ``exp(-s tau_d)`` evaluated on the imaginary axis (no
+  Pade approximation);
+- **discrete** (``Ts`` given): the loop as the co-simulation runs it, the
+  controller and observer at ``Ts`` with their Tustin filters, the plant seen
+  through a zero-order hold and sampled (``x[k]``, ``v[k]``), the dead time
+  ``z^-n`` with ``n = tau_d/Ts`` an integer, the controller output reaching
+  the plant in the same sample, the observer solving its implicit equation
+  within the sample (no extra delay).
+
+Loop model (SI, volt scaling at the sensors as in :mod:`lpmsm_design`), in
+continuous form::
 
     iq_c = -C_v(s) v,             C_v = Kvp Kx (Kv + G_pc(s)/s)         2DOF feedback, x = v/s
-    iq*  = iq_c + w(s) eps_d,     w(s) = w/(1 + tau s)                  compensation added to the command
-    eps_d = G_sc(s) iq* - Q(s) v, Q = (Mn s + Dn)/(Kt (1 + tau s))       observer, G_sc = 1/(1 + tau s)
+    iq*  = iq_c + w F(s) eps_d,   F = 1/(1 + tau s)                     compensation added to the command
+    eps_d = G_sc(s) iq* - Q(s) v, Q = (Mn s + Dn) F / Kt                observer, G_sc = F
     v    = P(s) iq*,              P = Kt exp(-s tau_d)/(M s + D)        true plant with dead time
 
 Eliminating the signals gives the characteristic function, affine in ``w``::
 
-    Delta(s) = A(s) + w B(s),     A = 1 + C_v P,    B = (Q P - G_sc)/(1 + tau s)
+    Delta = A + w B,     A = 1 + C_v P,    B = (Q P - G_sc) F
 
 (``A = 1`` for the observer loop alone).  At ``w = 0`` the roots are those of
 the 2DOF loop; as ``w`` grows they move continuously, and the first ``w`` at
-which one reaches the imaginary axis, ``w = -A(j omega)/B(j omega)`` real and
-positive, is the stability limit.
+which one reaches the stability boundary, ``w = -A/B`` real and positive on
+the imaginary axis (unit circle), is the stability limit.
 """
 from __future__ import annotations
 
@@ -28,7 +37,7 @@ from dataclasses import dataclass, replace
 import numpy as np
 from scipy import optimize
 
-from fmus.controller.lpmsm_design import DesignError, PlantEstimate
+from fmus.controller.lpmsm_design import DesignError, PlantEstimate, tustin
 
 __all__ = [
     "LoopModel",
@@ -39,15 +48,14 @@ __all__ = [
     "w_limit_table",
     "loop_gain",
     "margins",
-    "W_SEARCH_MAX",
     "two_dof_stable",
+    "W_SEARCH_MAX",
 ]
 
 #: Largest weighting factor searched for a stability limit; above it the loop counts as unbounded.
 W_SEARCH_MAX = 100.0
 
-#: Frequency grid [rad/s] for the crossing searches (refined by Brent's method).
-_OMEGA = np.logspace(-1, 5.5, 60001)
+_GRID_POINTS = 8001
 
 
 @dataclass(frozen=True, slots=True, kw_only=True)
@@ -68,6 +76,9 @@ class LoopModel:
         Observer filter time constant in s.
     use_gsc : bool
         Whether ``G_sc = 1/(1 + tau s)`` filters the command branch of the observer.
+    Ts : float or None
+        ``None`` for the continuous analysis; the sample period in s for the
+        discrete one (``tau_d`` must then be a whole number of samples).
     """
 
     nominal: PlantEstimate
@@ -79,18 +90,69 @@ class LoopModel:
     Kpi: float
     tau: float = 1e-3
     use_gsc: bool = True
+    Ts: float | None = None
 
-    def parts(self, s: np.ndarray) -> dict[str, np.ndarray]:
-        """Frequency responses ``P, Q, G_sc, F = 1/(1+tau s), C_v`` at complex ``s``."""
+    def frequency_grid(self) -> np.ndarray:
+        """Log grid of angular frequencies [rad/s] for the searches (up to Nyquist if discrete)."""
+        top = 10 ** 5.5 if self.Ts is None else math.pi / self.Ts * (1 - 1e-9)
+        return np.logspace(-1, math.log10(top), _GRID_POINTS)
+
+    def parts(self, omega: np.ndarray) -> dict[str, np.ndarray]:
+        """Loop pieces at angular frequencies ``omega`` [rad/s].
+
+        Keys: ``CP`` (2DOF feedback times plant, ``C_v P``), ``KvP`` (velocity
+        P loop alone, ``Kvp Kx Kv P``), ``QP`` (inverse nominal model times
+        plant), ``G_sc``, ``F`` (``1/(1 + tau s)``).
+        """
+        omega = np.atleast_1d(np.asarray(omega, dtype=float))
+        return self._discrete(omega) if self.Ts is not None else self._continuous(omega)
+
+    def _continuous(self, omega):
         n = self.nominal
+        s = 1j * omega
         F = 1.0 / (1.0 + self.tau * s)
+        P = n.Kt * np.exp(-s * self.tau_d) / (self.M * s + self.D)
+        kv = self.Kvp * n.Kx * n.Kv
         return {
-            "P": n.Kt * np.exp(-s * self.tau_d) / (self.M * s + self.D),
-            "Q": (n.M * s + n.D) * F / n.Kt,
+            "CP": self.Kvp * n.Kx * (n.Kv + (self.Kpp + self.Kpi / s) / s) * P,
+            "KvP": kv * P,
+            "QP": (n.M * s + n.D) * F / n.Kt * P,
             "G_sc": F if self.use_gsc else np.ones_like(s),
             "F": F,
-            "C_v": self.Kvp * n.Kx * (n.Kv + (self.Kpp + self.Kpi / s) / s),
         }
+
+    def _discrete(self, omega):
+        n, T = self.nominal, self.Ts
+        steps = self.tau_d / T
+        if abs(steps - round(steps)) > 1e-9:
+            raise DesignError(f"discrete analysis needs tau_d={self.tau_d:g} s to be a whole number of "
+                              f"samples of Ts={T:g} s")
+        z = np.exp(1j * omega * T)
+        delay = z ** (-int(round(steps)))
+        a = self.D / self.M
+        e = math.exp(-a * T)
+        g_v = n.Kt / self.M * (1 - e) / a                       # v[k+1] = e v[k] + g_v iq[k]
+        phi_xv = (1 - e) / a                                     # x[k+1] = x[k] + phi_xv v[k] + g_x iq[k]
+        g_x = n.Kt / self.M * (T - (1 - e) / a) / a
+        P_v = g_v / (z - e) * delay
+        P_x = (phi_xv * g_v / (z - e) + g_x) / (z - 1) * delay
+        G_pc = self.Kpp + self.Kpi * T / 2 * (z + 1) / (z - 1)   # Tustin of Kpp + Kpi/s
+        F = _zresp(*tustin([1.0], [self.tau, 1.0], T), z)
+        Q = _zresp(*tustin([n.M / n.Kt, n.D / n.Kt], [self.tau, 1.0], T), z)
+        kv = self.Kvp * n.Kx * n.Kv
+        return {
+            "CP": self.Kvp * n.Kx * (n.Kv * P_v + G_pc * P_x),
+            "KvP": kv * P_v,
+            "QP": Q * P_v,
+            "G_sc": F if self.use_gsc else np.ones_like(z),
+            "F": F,
+        }
+
+
+def _zresp(b, a, z):
+    """Response of ``sum b_i z^-i / sum a_i z^-i`` at complex ``z``."""
+    zi = 1.0 / z
+    return np.polyval(b[::-1], zi) / np.polyval(a[::-1], zi)
 
 
 @dataclass(frozen=True, slots=True, kw_only=True)
@@ -98,10 +160,11 @@ class Margins:
     """Stability margins of one loop-breaking point.
 
     ``phase_margin_deg`` is ``180 + angle(L)`` at the gain crossover (inf if
-    ``|L| < 1`` everywhere); ``gain_margin_db`` is ``-20 log10 |L|`` at the
-    phase crossover (``angle L = -180``) with ``|L| < 1`` of smallest margin
-    (inf if none); ``lower_gain_margin_db`` the same for phase crossovers with
-    ``|L| > 1`` (a gain reduction that destabilizes; -inf if none).
+    ``|L| < 1`` everywhere; the smallest if several); ``gain_margin_db`` is
+    ``-20 log10 |L|`` at the phase crossover (``angle L = -180``) with
+    ``|L| < 1`` of smallest margin (inf if none); ``lower_gain_margin_db`` the
+    same for phase crossovers with ``|L| > 1`` (a gain reduction that
+    destabilizes; -inf if none).  Frequencies in rad/s.
     """
 
     point: str
@@ -112,14 +175,14 @@ class Margins:
     lower_gain_margin_db: float
 
 
-def characteristic(model: LoopModel, s: np.ndarray, loop: str = "full") -> tuple[np.ndarray, np.ndarray]:
-    """``(A, B)`` with ``Delta = A + w B`` at ``s``; ``loop`` is ``'full'`` or ``'dob'`` (observer loop alone)."""
-    p = model.parts(s)
-    B = (p["Q"] * p["P"] - p["G_sc"]) * p["F"]
+def characteristic(model: LoopModel, omega: np.ndarray, loop: str = "full") -> tuple[np.ndarray, np.ndarray]:
+    """``(A, B)`` with ``Delta = A + w B`` at ``omega`` [rad/s]; ``loop`` is ``'full'`` or ``'dob'``."""
+    p = model.parts(omega)
+    B = (p["QP"] - p["G_sc"]) * p["F"]
     if loop == "full":
-        A = 1.0 + p["C_v"] * p["P"]
+        A = 1.0 + p["CP"]
     elif loop == "dob":
-        A = np.ones_like(s)
+        A = np.ones_like(B)
     else:
         raise DesignError(f"unknown loop {loop!r}: expected 'full' or 'dob'")
     return A, B
@@ -129,59 +192,53 @@ def w_limit(model: LoopModel, loop: str = "full", w_max: float = W_SEARCH_MAX) -
     """Smallest ``w > 0`` at which the loop becomes unstable (``math.inf`` if none up to ``w_max``).
 
     Returns 0.0 if the loop is unstable already at ``w = 0`` (the 2DOF loop
-    alone does not tolerate the dead time).
-
-    Finds the frequencies where ``r(omega) = -A/B`` is real and positive (sign
-    changes of ``Im r`` on a log grid, refined with Brent's method) and returns
-    the smallest such ``r``.  Requires the ``w = 0`` loop to be stable, which
-    is checked for ``loop='full'`` with the Nyquist criterion on ``C_v P``.
+    alone does not tolerate the dead time; checked for ``loop='full'`` with
+    :func:`two_dof_stable`).  Finds the frequencies where ``r = -A/B`` is
+    real and positive (sign changes of ``Im r`` on a log grid, refined with
+    Brent's method; in the discrete case also the Nyquist frequency, where
+    ``r`` is real) and returns the smallest such ``r``.
     """
     if loop == "full" and not two_dof_stable(model):
         return 0.0
-
-    def ratio(omega):
-        A, B = characteristic(model, 1j * np.atleast_1d(omega), loop)
-        with np.errstate(divide="ignore", invalid="ignore"):
-            return -A / B
-
-    A, B = characteristic(model, 1j * _OMEGA, loop)
+    om = model.frequency_grid()
+    A, B = characteristic(model, om, loop)
     if np.max(np.abs(B)) <= 1e-12 * np.max(np.abs(A)):
         return math.inf  # exact nominal model without dead time: the observer loop vanishes
-    r = ratio(_OMEGA)
+
+    def ratio(x):
+        a, b = characteristic(model, x, loop)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            return -a / b
+
+    r = ratio(om)
     im = np.imag(r)
     ok = np.isfinite(r)
-    best = math.inf
+    candidates = []
     for i in np.nonzero(ok[:-1] & ok[1:] & (np.sign(im[:-1]) != np.sign(im[1:])))[0]:
         if not (np.real(r[i]) > 0 or np.real(r[i + 1]) > 0):
             continue
-        wa, wb = _OMEGA[i], _OMEGA[i + 1]
-        if im[i] == 0:
-            om = wa
-        else:
-            om = optimize.brentq(lambda x: np.imag(ratio(x))[0], wa, wb, xtol=1e-12, rtol=1e-12)
-        value = np.real(ratio(om))[0]
-        if 0 < value <= w_max and abs(np.imag(ratio(om))[0]) <= 1e-6 * max(1.0, value):
-            best = min(best, float(value))
-    return best
+        x = om[i] if im[i] == 0 else optimize.brentq(lambda t: np.imag(ratio(t))[0], om[i], om[i + 1],
+                                                     xtol=1e-12, rtol=1e-12)
+        candidates.append(ratio(x)[0])
+    if model.Ts is not None:
+        candidates.append(ratio(math.pi / model.Ts)[0])
+    values = [c.real for c in candidates
+              if np.isfinite(c) and 0 < c.real <= w_max and abs(c.imag) <= 1e-6 * max(1.0, c.real)]
+    return float(min(values)) if values else math.inf
 
 
 def two_dof_stable(model: LoopModel) -> bool:
     """Whether the 2DOF loop without observer (w = 0) is stable.
 
-    Nyquist: ``C_v P`` has a double pole at s = 0 and no others in the right
-    half plane; the closed loop is stable when the net encirclement of -1 by
-    ``C_v P(j omega)``, omega from 0+ to inf (half the full contour, the
-    indentation around s = 0 closing clockwise through pi), is zero.  Counted
-    here through the phase of ``1 + C_v P`` along the positive axis: for a
-    stable loop it goes from -pi (the double integrator near 0+) to 0.
+    Nyquist with the argument principle: ``1 + C_v P`` has the double pole of
+    ``C_v P`` at s = 0 (z = 1) and no other unstable pole.  Indenting the
+    contour around it, the closed loop is stable exactly when the phase of
+    ``1 + C_v P`` turns by +180 deg from omega = 0+ to the top of the grid
+    (infinity, or the Nyquist frequency where the discrete response is real).
     """
-    om = _OMEGA
-    p = model.parts(1j * om)
-    f = 1.0 + p["C_v"] * p["P"]
+    f = 1.0 + model.parts(model.frequency_grid())["CP"]
     turn = np.unwrap(np.angle(f))
-    change = turn[-1] - turn[0]
-    # stable: change of arg(1 + L) over (0+, inf) equals +pi (-pi at 0+ -> 0 at inf)
-    return abs(change - math.pi) < 0.5
+    return abs((turn[-1] - turn[0]) - math.pi) < 0.5
 
 
 def w_limit_table(model: LoopModel, tau_d_ms=(0, 1, 2, 3, 4), mass_ratios=(1.0, 1.5, 2.0, 2.5, 3.0),
@@ -190,14 +247,9 @@ def w_limit_table(model: LoopModel, tau_d_ms=(0, 1, 2, 3, 4), mass_ratios=(1.0, 
 
     The true damping stays at ``model.D``; ``model.M`` and ``model.tau_d`` are replaced.
     """
-    table: dict[str, dict[str, float]] = {}
-    for td in tau_d_ms:
-        row = {}
-        for ratio in mass_ratios:
-            m = replace(model, M=ratio * model.nominal.M, tau_d=td * 1e-3)
-            row[f"{ratio:g}"] = w_limit(m, loop)
-        table[f"{td:g}"] = row
-    return table
+    return {f"{td:g}": {f"{ratio:g}": w_limit(replace(model, M=ratio * model.nominal.M, tau_d=td * 1e-3), loop)
+                        for ratio in mass_ratios}
+            for td in tau_d_ms}
 
 
 #: Loop-breaking points for :func:`loop_gain` with a one-line description each.
@@ -211,47 +263,43 @@ BREAK_POINTS = {
 }
 
 
-def loop_gain(model: LoopModel, w: float, point: str, s: np.ndarray) -> np.ndarray:
-    """Open-loop gain ``L(s)`` (negative-feedback convention, closed loop ``1 + L``) at ``point``.
+def loop_gain(model: LoopModel, w: float, point: str, omega: np.ndarray) -> np.ndarray:
+    """Open-loop gain ``L`` (negative-feedback convention, closed loop ``1 + L``) at ``point``.
 
-    See :data:`BREAK_POINTS`.  With ``W = w/(1 + tau s)``:
+    See :data:`BREAK_POINTS`.  With ``W = w F`` and ``R = 1 - W G_sc + W Q P``
+    (the observer loop's return difference):
 
-    - ``dob``: ``W (Q P - G_sc)``;
-    - ``compensation``: ``W (Q P - G_sc) / (1 + C_v P)``;
-    - ``controller_output``: ``C_v P / (1 - W G_sc + W Q P)``;
-    - ``plant_input``: ``(C_v + W Q) P / (1 - W G_sc)``;
-    - ``velocity``: ``Kvp Kx Kv P / (1 - W G_sc + W Q P)``; ``velocity_no_dob``: ``Kvp Kx Kv P``.
+    - ``dob``: ``W (Q P - G_sc)``; ``compensation``: ``W (Q P - G_sc) / (1 + C_v P)``;
+    - ``controller_output``: ``C_v P / R``;
+    - ``plant_input``: ``(C_v P + W Q P) / (1 - W G_sc)``;
+    - ``velocity``: ``Kvp Kx Kv P / R``; ``velocity_no_dob``: ``Kvp Kx Kv P``.
     """
-    p = model.parts(s)
+    p = model.parts(omega)
     W = w * p["F"]
-    dob = 1.0 - W * p["G_sc"] + W * p["Q"] * p["P"]
-    kv = model.Kvp * model.nominal.Kx * model.nominal.Kv
-    if point == "dob":
-        return W * (p["Q"] * p["P"] - p["G_sc"])
-    if point == "compensation":
-        return W * (p["Q"] * p["P"] - p["G_sc"]) / (1.0 + p["C_v"] * p["P"])
-    if point == "controller_output":
-        return p["C_v"] * p["P"] / dob
-    if point == "plant_input":
-        return (p["C_v"] + W * p["Q"]) * p["P"] / (1.0 - W * p["G_sc"])
-    if point == "velocity":
-        return kv * p["P"] / dob
-    if point == "velocity_no_dob":
-        return kv * p["P"]
-    raise DesignError(f"unknown loop-breaking point {point!r}: expected one of {', '.join(BREAK_POINTS)}")
+    R = 1.0 - W * p["G_sc"] + W * p["QP"]
+    table = {
+        "dob": lambda: W * (p["QP"] - p["G_sc"]),
+        "compensation": lambda: W * (p["QP"] - p["G_sc"]) / (1.0 + p["CP"]),
+        "controller_output": lambda: p["CP"] / R,
+        "plant_input": lambda: (p["CP"] + W * p["QP"]) / (1.0 - W * p["G_sc"]),
+        "velocity": lambda: p["KvP"] / R,
+        "velocity_no_dob": lambda: p["KvP"],
+    }
+    if point not in table:
+        raise DesignError(f"unknown loop-breaking point {point!r}: expected one of {', '.join(BREAK_POINTS)}")
+    return table[point]()
 
 
 def margins(model: LoopModel, w: float, point: str) -> Margins:
-    """Gain and phase margins of ``loop_gain(model, w, point)`` with the exact dead time."""
-    om = _OMEGA
+    """Gain and phase margins of ``loop_gain(model, w, point)`` (exact dead time)."""
+    om = model.frequency_grid()
 
     def L(x):
-        return loop_gain(model, w, point, 1j * np.atleast_1d(x))
+        return loop_gain(model, w, point, x)
 
     g = L(om)
-    mag = np.abs(g)
+    lm = np.log(np.abs(g))
     pm, wc = math.inf, math.nan
-    lm = np.log(mag)
     for i in np.nonzero(np.sign(lm[:-1]) != np.sign(lm[1:]))[0]:
         x = optimize.brentq(lambda t: np.log(np.abs(L(t)))[0], om[i], om[i + 1], xtol=1e-12, rtol=1e-12)
         phase = math.degrees(np.angle(L(x))[0])  # in (-180, 180]
@@ -260,12 +308,16 @@ def margins(model: LoopModel, w: float, point: str) -> Margins:
             pm, wc = margin, float(x)
     gm, wp, lower = math.inf, math.nan, -math.inf
     im = np.imag(g)
+    crossings = []
     for i in np.nonzero(np.sign(im[:-1]) != np.sign(im[1:]))[0]:
-        if not (np.real(g[i]) < 0 and np.real(g[i + 1]) < 0):
-            continue
-        x = optimize.brentq(lambda t: np.imag(L(t))[0], om[i], om[i + 1], xtol=1e-12, rtol=1e-12)
+        if np.real(g[i]) < 0 and np.real(g[i + 1]) < 0:
+            crossings.append(optimize.brentq(lambda t: np.imag(L(t))[0], om[i], om[i + 1],
+                                             xtol=1e-12, rtol=1e-12))
+    if model.Ts is not None and np.real(L(math.pi / model.Ts)[0]) < 0:
+        crossings.append(math.pi / model.Ts)  # the discrete response is real at the Nyquist frequency
+    for x in crossings:
         db = -20.0 * math.log10(abs(L(x)[0]))
-        if db > 0 and db < gm:
+        if 0 < db < gm:
             gm, wp = db, float(x)
         elif db <= 0 and db > lower:
             lower = db

@@ -90,11 +90,24 @@ def tustin_error(filt: core.Filter, f_max: float, n: int = 2000) -> float:
     return float(np.max(np.abs(filt.discrete_response(f) - hc) / np.abs(hc)))
 
 
-def loop_model(d: core.Design, tau_d: float, M: float | None = None) -> robust.LoopModel:
-    """The robust-analysis loop of design ``d`` (reduced-method PI gains, the paper's method)."""
+def loop_model(d: core.Design, tau_d: float, discrete: bool = False) -> robust.LoopModel:
+    """The robust-analysis loop of design ``d`` at nominal mass (reduced-method PI gains, the paper's method).
+
+    ``discrete=True`` gives the sampled-data loop at the design's ``Ts``.
+    """
     pl = d.spec.plant
-    return robust.LoopModel(nominal=pl, M=pl.M if M is None else M, D=pl.D, tau_d=tau_d, Kvp=d.Kvp,
-                            Kpp=d.reduced.Kpp, Kpi=d.reduced.Kpi, tau=d.spec.tau)
+    return robust.LoopModel(nominal=pl, M=pl.M, D=pl.D, tau_d=tau_d, Kvp=d.Kvp, Kpp=d.reduced.Kpp,
+                            Kpi=d.reduced.Kpi, tau=d.spec.tau, Ts=d.spec.Ts if discrete else None)
+
+
+def _margins_json(model: robust.LoopModel, w: float) -> dict:
+    out = {}
+    for pt, text in robust.BREAK_POINTS.items():
+        m = robust.margins(model, w, pt)
+        out[pt] = {"description": text, "phase_margin_deg": m.phase_margin_deg,
+                   "gain_crossover_rad_s": m.gain_crossover_rad_s, "gain_margin_db": m.gain_margin_db,
+                   "phase_crossover_rad_s": m.phase_crossover_rad_s, "lower_gain_margin_db": m.lower_gain_margin_db}
+    return out
 
 
 def design_summary(spec: core.DesignSpec, tau_d: float = 2e-3) -> dict:
@@ -108,8 +121,9 @@ def design_summary(spec: core.DesignSpec, tau_d: float = 2e-3) -> dict:
     d = core.design(spec)
     pl = spec.plant
     model = loop_model(d, tau_d)
-    marg = {pt: robust.margins(model, spec.w, pt) for pt in robust.BREAK_POINTS}
+    marg = _margins_json(model, spec.w)
     head = marg[HEADLINE_POINT]
+    whole_samples = all(abs(t / spec.Ts - round(t / spec.Ts)) < 1e-9 for t in (tau_d, 1e-3, 2e-3, 3e-3, 4e-3))
     out = {
         "Kvp": d.Kvp, "mu_v": d.mu_v, "mu_dr": d.mu_dr,
         "Iq_max_1cm": core.peak_current(pl, d.mu_dr, 0.01),
@@ -129,14 +143,18 @@ def design_summary(spec: core.DesignSpec, tau_d: float = 2e-3) -> dict:
         out[f"restore_{name}_s"] = r.restore_time
         out[f"overshoot_{name}_m"] = r.overshoot
     out.update({
-        "phase_margin_deg": head.phase_margin_deg, "gain_margin_db": head.gain_margin_db,
+        "phase_margin_deg": head["phase_margin_deg"], "gain_margin_db": head["gain_margin_db"],
         "margin_point": HEADLINE_POINT, "margin_tau_d_s": tau_d, "margin_w": spec.w,
-        "margins": {pt: {"description": robust.BREAK_POINTS[pt], "phase_margin_deg": m.phase_margin_deg,
-                         "gain_crossover_rad_s": m.gain_crossover_rad_s, "gain_margin_db": m.gain_margin_db,
-                         "phase_crossover_rad_s": m.phase_crossover_rad_s,
-                         "lower_gain_margin_db": m.lower_gain_margin_db} for pt, m in marg.items()},
+        "margins": marg,
         "w_limit": robust.w_limit_table(model, loop="full"),
         "w_limit_dob_only": robust.w_limit_table(model, loop="dob"),
+    })
+    if whole_samples:  # the sampled-data loop needs the dead times in whole samples
+        discrete = loop_model(d, tau_d, discrete=True)
+        out["margins_discrete"] = _margins_json(discrete, spec.w)
+        out["w_limit_discrete"] = robust.w_limit_table(discrete, loop="full")
+        out["w_limit_discrete_dob_only"] = robust.w_limit_table(discrete, loop="dob")
+    out.update({
         "w_limit_note": "tau_d [ms] -> M/M_nominal -> stability limit of w; 0: unstable already at w = 0; "
                         "null: stable for every "
                         f"w <= {robust.W_SEARCH_MAX:g}; 'w_limit' is the full loop, 'w_limit_dob_only' the "
@@ -196,11 +214,17 @@ def _table(s: dict) -> str:
     lines.append("margins at M = M_nominal, tau_d = %g ms, w = %g (exact dead time, continuous time):"
                  % (1e3 * s["margin_tau_d_s"], s["margin_w"]))
     for pt, m in s["margins"].items():
-        pm = "inf" if m["phase_margin_deg"] is None else f"{m['phase_margin_deg']:.2f} deg"
-        gm = "inf" if m["gain_margin_db"] is None else f"{m['gain_margin_db']:.2f} dB"
-        lines.append(f"  {pt:18s} PM {pm:>11s}  GM {gm:>9s}  ({m['description']})")
-    for key, title in (("w_limit", "full loop (controller + observer + plant)"),
-                       ("w_limit_dob_only", "observer loop alone")):
+        md = s.get("margins_discrete", {}).get(pt)
+        lines.append(f"  {pt:18s} PM {_fmt(m['phase_margin_deg'], 'deg'):>10s}  GM {_fmt(m['gain_margin_db'], 'dB'):>9s}"
+                     + (f"   | sampled at Ts: PM {_fmt(md['phase_margin_deg'], 'deg'):>10s}  "
+                        f"GM {_fmt(md['gain_margin_db'], 'dB'):>9s}" if md else ""))
+    lines.append("  where: " + "; ".join(f"{pt}: {m['description']}" for pt, m in s["margins"].items()))
+    for key, title in (("w_limit", "full loop (controller + observer + plant), continuous"),
+                       ("w_limit_dob_only", "observer loop alone, continuous"),
+                       ("w_limit_discrete", "full loop, sampled at Ts (ZOH plant, Tustin filters)"),
+                       ("w_limit_discrete_dob_only", "observer loop alone, sampled at Ts")):
+        if key not in s:
+            continue
         tab = s[key]
         ratios = list(next(iter(tab.values())))
         lines.append("")
@@ -214,6 +238,10 @@ def _table(s: dict) -> str:
                      s["Ts"], 100 * s["tustin_error_30Hz"]["G_dr"], 100 * s["tustin_error_30Hz"]["G_fc"],
                      100 * s["tustin_error_100Hz"]["G_dr"], 100 * s["tustin_error_100Hz"]["G_fc"]))
     return "\n".join(lines)
+
+
+def _fmt(value, unit: str) -> str:
+    return "inf" if value is None else f"{value:.2f} {unit}"
 
 
 def plot_w_limit(spec: core.DesignSpec, path: str, mass_points: int = 21) -> None:
@@ -230,6 +258,7 @@ def plot_w_limit(spec: core.DesignSpec, path: str, mass_points: int = 21) -> Non
         for loop, style in (("full", "-"), ("dob", "--")):
             model = loop_model(d, td * 1e-3)
             lim = [robust.w_limit(replace(model, M=r * spec.plant.M), loop) for r in ratios]
+            lim = [min(v, 10.0) for v in lim]  # unbounded -> off the top of the axes
             ax.plot(ratios, lim, style, color=color,
                     label=f"tau_d = {td} ms" if loop == "full" else None)
     ax.axhline(spec.w, color="k", lw=0.8, ls=":")
