@@ -5,7 +5,7 @@ simulation time, status) and what was expected.
 """
 from __future__ import annotations
 
-__all__ = ["CosimError", "ScenarioError", "FmuError", "TimingError"]
+__all__ = ["CosimError", "ScenarioError", "FmuError", "TimingError", "suggest"]
 
 
 class CosimError(Exception):
@@ -13,7 +13,15 @@ class CosimError(Exception):
 
 
 class ScenarioError(CosimError, ValueError):
-    """A scenario file or command-line override is invalid."""
+    """A scenario file or command-line override is invalid.
+
+    ``problems`` holds every problem found (one line each, naming file and key
+    path); the message is those lines joined.
+    """
+
+    def __init__(self, message: str, *, problems: tuple[str, ...] | list[str] = ()) -> None:
+        super().__init__(message)
+        self.problems = tuple(problems) or (message,)
 
 
 class TimingError(ScenarioError):
@@ -30,3 +38,11 @@ class FmuError(CosimError, RuntimeError):
         self.function = function
         self.status = status
         self.time = time
+
+
+def suggest(word: str, candidates, *, n: int = 3) -> str:
+    """``"; did you mean 'a', 'b'?"`` for the closest names to ``word``, or ``""``."""
+    import difflib
+
+    close = difflib.get_close_matches(word, list(candidates), n=n, cutoff=0.6)
+    return f"; did you mean {', '.join(repr(c) for c in close)}?" if close else ""

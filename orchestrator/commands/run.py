@@ -1,0 +1,61 @@
+"""``lpmsm run SCENARIO [--out DIR] [--set fmu.var=value ...] [--fmu-dir DIR]``: run a scenario, print its metrics."""
+from __future__ import annotations
+
+import argparse
+import math
+import sys
+
+from orchestrator.runner import run_scenario
+
+__all__ = ["register", "execute", "format_metrics"]
+
+
+def register(subparsers) -> None:
+    p = subparsers.add_parser("run", help="run a scenario and write its results directory",
+                              description="Run a co-simulation scenario; write signals.csv, metrics.json, "
+                                          "scenario.yaml and run.json into the results directory.")
+    p.add_argument("scenario", help="scenario YAML file")
+    p.add_argument("--out", metavar="DIR", help="results directory (default results/<scenario name>)")
+    p.add_argument("--set", dest="overrides", metavar="FMU.VAR=VALUE", action="append", default=[],
+                   help="override a start value (repeatable), e.g. --set plant.M=13.65")
+    p.add_argument("--fmu-dir", metavar="DIR", help="build folder of the built-in FMUs "
+                                                     "(default $LPMSM_FMU_DIR or build/fmus)")
+    p.add_argument("--quiet", action="store_true", help="no progress line")
+    p.set_defaults(execute=execute)
+
+
+def format_metrics(metrics: dict) -> str:
+    """A plain-text table: metric, value, unit, signal."""
+    rows = [("metric", "value", "unit", "signal")]
+    for label, m in metrics.items():
+        value = m["value"]
+        text = "n/a" if value is None or (isinstance(value, float) and math.isnan(value)) else f"{value:.6g}"
+        rows.append((label, text, m["unit"], m["signal"]))
+    widths = [max(len(r[i]) for r in rows) for i in range(4)]
+    return "\n".join("  ".join(c.ljust(w) for c, w in zip(r, widths)).rstrip() for r in rows)
+
+
+def _progress(fraction: float) -> None:
+    print(f"\r  running: {100 * fraction:5.1f} %", end="", file=sys.stderr, flush=True)
+
+
+def execute(args: argparse.Namespace) -> int:
+    shown = []
+
+    def progress(fraction: float) -> None:
+        shown.append(fraction)
+        _progress(fraction)
+
+    try:
+        run = run_scenario(args.scenario, args.out, overrides=args.overrides, fmu_dir=args.fmu_dir,
+                           progress=None if args.quiet else progress)
+    finally:
+        if shown:
+            print(file=sys.stderr)
+    stats = run.stats
+    steps = sum(stats.steps.values())
+    print(f"{run.setup.scenario.name}: {steps} FMU steps in {stats.wall_time:.3f} s "
+          f"({1e6 * stats.wall_time / max(steps, 1):.1f} us/step); results in {run.out_dir}")
+    if run.metrics:
+        print(format_metrics(run.metrics))
+    return 0

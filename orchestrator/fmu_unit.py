@@ -1,0 +1,452 @@
+"""fmpy adapter: one FMI 2.0 or 3.0 co-simulation FMU behind the master's :class:`~orchestrator.master.Unit` protocol.
+
+Two parts:
+
+- :func:`describe` reads a model description into plain data (:class:`FmuInfo`),
+  used to check a scenario before anything is instantiated;
+- :class:`FmuUnit` instantiates and initializes the FMU and gives the master
+  ``bind`` / ``outputs`` / ``step`` / ``set_value``.
+
+The fast path: value references are resolved and ctypes arrays allocated once in
+``bind``; values are exchanged in one batched call per FMI type through fmpy's raw
+function pointers (``fmu._functions["fmi2SetReal"]``, bound with
+:func:`functools.partial`), so a step is three ctypes calls for an all-Real unit.
+Return codes are compared with ``> Warning`` inline; every status above Warning,
+from any call, becomes an :class:`~orchestrator.errors.FmuError` in one place,
+:meth:`FmuUnit._fail`, carrying unit, function, status and time.  A non-finite
+Real output is found with one ``sum`` per step and reported by variable.
+"""
+from __future__ import annotations
+
+import ctypes
+import hashlib
+import math
+import shutil
+import tempfile
+from collections import deque
+from dataclasses import dataclass
+from functools import partial
+from pathlib import Path
+from typing import Any, Sequence
+
+from orchestrator.errors import FmuError, ScenarioError
+
+__all__ = ["VariableInfo", "FmuInfo", "describe", "FmuUnit", "KINDS", "STATUS"]
+
+STATUS = ("OK", "Warning", "Discard", "Error", "Fatal", "Pending")
+KINDS = ("real", "integer", "boolean", "string")
+
+_KIND_OF_TYPE = {"Real": "real", "Float64": "real", "Integer": "integer", "Enumeration": "integer", "Int32": "integer",
+                 "Boolean": "boolean", "String": "string"}
+
+
+@dataclass(frozen=True, slots=True, kw_only=True)
+class VariableInfo:
+    """One model variable as the master sees it.
+
+    ``depends_on`` (outputs only): names of the inputs the output depends on directly;
+    ``None`` when the model description declares no dependencies, which FMI defines as
+    depending on all inputs.
+    """
+
+    name: str
+    vr: int
+    type: str
+    kind: str | None
+    causality: str
+    variability: str
+    start: str | None
+    unit: str | None
+    description: str
+    depends_on: tuple[str, ...] | None = None
+
+
+@dataclass(frozen=True, slots=True, kw_only=True)
+class FmuInfo:
+    """What the master needs of a model description, plus the file's checksum."""
+
+    path: Path
+    fmi_version: str
+    model_name: str
+    guid: str
+    model_identifier: str
+    generation_tool: str
+    sha256: str
+    variables: dict[str, VariableInfo]
+    can_handle_variable_step: bool
+    only_once_per_process: bool
+    needs_execution_tool: bool
+
+    def inputs(self) -> list[str]:
+        return [v.name for v in self.variables.values() if v.causality == "input"]
+
+    def outputs(self) -> list[str]:
+        return [v.name for v in self.variables.values() if v.causality == "output"]
+
+    def feedthrough(self, output: str) -> tuple[str, ...]:
+        """Inputs that ``output`` depends on directly (all inputs if undeclared)."""
+        deps = self.variables[output].depends_on
+        return tuple(self.inputs()) if deps is None else deps
+
+
+def _sha256(path: Path) -> str:
+    digest = hashlib.sha256()
+    with open(path, "rb") as fh:
+        for chunk in iter(lambda: fh.read(1 << 20), b""):
+            digest.update(chunk)
+    return digest.hexdigest()
+
+
+def describe(path: Path | str, *, name: str = "") -> FmuInfo:
+    """Read the model description of the FMU file ``path``.
+
+    Raises
+    ------
+    ScenarioError
+        The file is missing, is not an FMU, is FMI 1.0, or has no co-simulation interface.
+    """
+    from fmpy import read_model_description
+
+    path = Path(path)
+    who = f"FMU {name!r}: " if name else ""
+    if not path.is_file():
+        raise ScenarioError(f"{who}FMU file {path} not found")
+    try:
+        md = read_model_description(str(path), validate=False)
+    except Exception as exc:  # fmpy raises plain Exception for bad archives / XML
+        raise ScenarioError(f"{who}{path} is not a readable FMU ({str(exc).splitlines()[0] if str(exc) else type(exc).__name__})") from None
+    if md.fmiMajorVersion not in (2, 3):
+        raise ScenarioError(f"{who}{path} is FMI {md.fmiVersion}; the master runs FMI 2.0 and 3.0 co-simulation FMUs")
+    if md.coSimulation is None:
+        raise ScenarioError(f"{who}{path} has no co-simulation interface (Model Exchange only); the master runs co-simulation FMUs")
+    deps: dict[str, tuple[str, ...] | None] = {}
+    for unknown in md.outputs:
+        if unknown.dependencies is None:
+            deps[unknown.variable.name] = None
+        else:
+            deps[unknown.variable.name] = tuple(v.name for v in unknown.dependencies if v.causality == "input")
+    variables = {}
+    for v in md.modelVariables:
+        unit = v.unit or (v.declaredType.unit if v.declaredType is not None and hasattr(v.declaredType, "unit") else None)
+        kind = _KIND_OF_TYPE.get(v.type)
+        if v.dimensions:
+            kind = None  # arrays are not exchanged by this master
+        variables[v.name] = VariableInfo(name=v.name, vr=v.valueReference, type=v.type, kind=kind,
+                                         causality=v.causality or "local", variability=v.variability or "continuous",
+                                         start=v.start, unit=unit or None, description=v.description or "",
+                                         depends_on=deps.get(v.name) if v.causality == "output" else None)
+    cs = md.coSimulation
+    return FmuInfo(path=path.resolve(), fmi_version=md.fmiVersion, model_name=md.modelName or "",
+                   guid=md.guid or "", model_identifier=cs.modelIdentifier, generation_tool=md.generationTool or "",
+                   sha256=_sha256(path), variables=variables,
+                   can_handle_variable_step=bool(cs.canHandleVariableCommunicationStepSize),
+                   only_once_per_process=bool(cs.canBeInstantiatedOnlyOncePerProcess),
+                   needs_execution_tool=bool(cs.needsExecutionTool))
+
+
+# ----------------------------------------------------------------------------- the adapter
+
+_CTYPE2 = {"real": ctypes.c_double, "integer": ctypes.c_int, "boolean": ctypes.c_int, "string": ctypes.c_char_p}
+_CTYPE3 = {"real": ctypes.c_double, "integer": ctypes.c_int32, "boolean": ctypes.c_bool, "string": ctypes.c_char_p}
+_FN2 = {"real": "Real", "integer": "Integer", "boolean": "Boolean", "string": "String"}
+_FN3 = {"real": "Float64", "integer": "Int32", "boolean": "Boolean", "string": "String"}
+
+
+class _Group:
+    """Preallocated arrays and bound calls for the variables of one FMI type."""
+
+    __slots__ = ("kind", "names", "positions", "values", "call", "fname")
+
+    def __init__(self, kind: str, names: list[str], positions: list[int], values, call, fname: str) -> None:
+        self.kind = kind
+        self.names = names
+        self.positions = positions
+        self.values = values
+        self.call = call
+        self.fname = fname
+
+
+def _encode(kind: str, value: Any) -> Any:
+    if kind == "string":
+        return str(value).encode("utf-8")
+    if kind == "boolean":
+        return bool(value)
+    return value
+
+
+def _decode(kind: str, value: Any) -> Any:
+    if kind == "string":
+        return (value or b"").decode("utf-8")
+    if kind == "boolean":
+        return bool(value)
+    return value
+
+
+class FmuUnit:
+    """An instantiated, initialized FMU that the master can step.
+
+    Parameters
+    ----------
+    name : str
+        Instance name (used in every message).
+    info : FmuInfo
+        From :func:`describe`.
+    start : sequence of (str, value)
+        Start values set before initialization.
+    stop_time : float
+        Passed to ``setupExperiment`` / ``enterInitializationMode`` (seconds).
+    """
+
+    def __init__(self, name: str, info: FmuInfo, start: Sequence[tuple[str, Any]] = (), *,
+                 stop_time: float | None = None) -> None:
+        import fmpy
+
+        self.name = name
+        self.info = info
+        self.version = 3 if info.fmi_version.startswith("3") else 2
+        self.messages: deque[str] = deque(maxlen=20)
+        self.time = 0.0
+        self._dead = False
+        self._fmu = None
+        self._dir = tempfile.mkdtemp(prefix=f"lpmsm_{name}_")
+        try:
+            fmpy.extract(str(info.path), unzipdir=self._dir)
+            self._instantiate(stop_time, start)
+        except BaseException:
+            self.close()
+            raise
+
+    # --------------------------------------------------------------- life cycle
+    def _instantiate(self, stop_time: float | None, start: Sequence[tuple[str, Any]]) -> None:
+        from fmpy.fmi1 import FMICallException
+
+        kwargs = dict(guid=self.info.guid, unzipDirectory=self._dir, modelIdentifier=self.info.model_identifier,
+                      instanceName=self.name)
+        try:
+            if self.version == 2:
+                from fmpy.fmi2 import FMU2Slave, fmi2CallbackFunctions, fmi2CallbackLoggerTYPE, defaultCallbacks
+                from fmpy.logging import addLoggerProxy
+
+                fmu = FMU2Slave(**kwargs)
+                self._callbacks = fmi2CallbackFunctions()
+                self._logger = fmi2CallbackLoggerTYPE(self._log)
+                self._callbacks.logger = self._logger
+                self._callbacks.allocateMemory = defaultCallbacks.allocateMemory
+                self._callbacks.freeMemory = defaultCallbacks.freeMemory
+                addLoggerProxy(ctypes.byref(self._callbacks))
+                self._fmu = fmu
+                fmu.instantiate(callbacks=self._callbacks, loggingOn=True)
+                fmu.setupExperiment(startTime=0.0, stopTime=stop_time)
+            else:
+                from fmpy.fmi3 import FMU3Slave
+
+                fmu = FMU3Slave(**kwargs)
+                self._fmu = fmu
+                fmu.instantiate(loggingOn=True, logMessage=self._log3)
+        except FMICallException as exc:
+            self._fail(exc.function, exc.status, 0.0)
+        except Exception as exc:
+            raise FmuError(f"FMU {self.name!r}: cannot instantiate {self.info.path.name}: {exc}", unit=self.name,
+                           function="instantiate", time=0.0) from None
+        self._c = fmu.component
+        self._f = fmu._functions
+        for var, value in start:
+            self.set_value(var, value, 0.0)
+        self._guard(lambda: fmu.enterInitializationMode() if self.version == 2 else
+                    fmu.enterInitializationMode(startTime=0.0, stopTime=stop_time), 0.0)
+        self._guard(fmu.exitInitializationMode, 0.0)
+        self._bind_out: list[_Group] = []
+        self._bind_in: list[_Group] = []
+        self._n_out = 0
+
+    def _log(self, env, instance, status, category, message) -> None:
+        text = (message or b"").decode("utf-8", "replace")
+        self.messages.append(f"[{STATUS[status] if 0 <= status < 6 else status}] {text}")
+
+    def _log3(self, env, status, category, message) -> None:
+        self._log(env, None, status, category, message)
+
+    def _guard(self, fn, t: float):
+        from fmpy.fmi1 import FMICallException
+
+        try:
+            return fn()
+        except FMICallException as exc:
+            self._fail(exc.function, exc.status, t)
+
+    def _fail(self, function: str, status: int, t: float, variables: Sequence[str] = ()) -> None:
+        """Raise the :class:`FmuError` for FMI ``function`` returning ``status`` at time ``t``."""
+        label = STATUS[status] if 0 <= status < len(STATUS) else f"illegal status {status}"
+        if status >= 4 or status < 0:
+            self._dead = True
+        what = f" ({', '.join(variables)})" if variables else ""
+        last = f"; FMU says: {self.messages[-1]}" if self.messages else ""
+        raise FmuError(f"FMU {self.name!r}: {function}{what} returned {label} at t = {t!r} s{last}",
+                       unit=self.name, function=function, status=label, time=t)
+
+    def close(self) -> None:
+        """Terminate and free the instance (skipped after Fatal), remove the extracted files."""
+        fmu, self._fmu = self._fmu, None
+        if fmu is not None and not self._dead and getattr(fmu, "component", None):
+            try:
+                fmu.terminate()
+            except Exception:  # noqa: BLE001 - cleanup after a failed run must not mask the first error
+                pass
+            try:
+                fmu.freeInstance()
+            except Exception:  # noqa: BLE001
+                pass
+        if self._dir:
+            shutil.rmtree(self._dir, ignore_errors=True)
+            self._dir = ""
+
+    # --------------------------------------------------------------- Unit protocol
+    def _groups(self, names: Sequence[str], direction: str) -> list[_Group]:
+        by_kind: dict[str, tuple[list[str], list[int]]] = {}
+        for pos, var in enumerate(names):
+            kind = self.info.variables[var].kind
+            by_kind.setdefault(kind, ([], []))
+            by_kind[kind][0].append(var)
+            by_kind[kind][1].append(pos)
+        groups = []
+        for kind, (vars_, positions) in by_kind.items():
+            n = len(vars_)
+            ctype = (_CTYPE2 if self.version == 2 else _CTYPE3)[kind]
+            vrs = (ctypes.c_uint * n)(*(self.info.variables[v].vr for v in vars_))
+            values = (ctype * n)()
+            fname = f"fmi{self.version}{direction}{(_FN2 if self.version == 2 else _FN3)[kind]}"
+            fn = self._f[fname]
+            call = partial(fn, self._c, vrs, n, values) if self.version == 2 else partial(fn, self._c, vrs, n, values, n)
+            groups.append(_Group(kind, vars_, positions, values, call, fname))
+        return groups
+
+    def bind(self, inputs: Sequence[str], outputs: Sequence[str]) -> None:
+        """Fix the inputs that :meth:`step` sets and the variables it returns, in these orders."""
+        self._bind_in = self._groups(inputs, "Set")
+        self._bind_out = self._groups(outputs, "Get")
+        self._n_out = len(outputs)
+        self._out_names = tuple(outputs)
+        self.step = self._make_step()
+
+    def _make_step(self):
+        fail = self._fail
+        do_step = self._do_step_call()
+        ins, outs = self._bind_in, self._bind_out
+        get_out = self.outputs
+        if len(ins) <= 1 and len(outs) <= 1 and all(g.kind == "real" for g in (*ins, *outs)):
+            gin = ins[0] if ins else None
+            gout = outs[0] if outs else None
+            set_in = gin.call if gin else None
+            arr_in = gin.values if gin else None
+            get = gout.call if gout else None
+            arr_out = gout.values if gout else None
+            check = self._check_finite
+
+            def step(t: float, h: float, inputs: Sequence[float]) -> list[float]:
+                if set_in is not None:
+                    arr_in[:] = inputs
+                    st = set_in()
+                    if st > 1:
+                        fail("fmi2SetReal" if self.version == 2 else "fmi3SetFloat64", st, t, gin.names)
+                st = do_step(t, h)
+                if st > 1:
+                    fail(f"fmi{self.version}DoStep", st, t)
+                if get is None:
+                    return []
+                st = get()
+                if st > 1:
+                    fail(gout.fname, st, t + h, gout.names)
+                vals = arr_out[:]
+                s = sum(vals)
+                if s - s != 0.0:
+                    check(gout, vals, t + h)
+                return vals
+
+            return step
+
+        def step_mixed(t: float, h: float, inputs: Sequence[Any]) -> list[Any]:
+            for g in ins:
+                for j, pos in enumerate(g.positions):
+                    g.values[j] = _encode(g.kind, inputs[pos])
+                st = g.call()
+                if st > 1:
+                    fail(g.fname, st, t, g.names)
+            st = do_step(t, h)
+            if st > 1:
+                fail(f"fmi{self.version}DoStep", st, t)
+            return get_out(t + h)
+
+        return step_mixed
+
+    def _do_step_call(self):
+        fn = self._f[f"fmi{self.version}DoStep"]
+        c = self._c
+        if self.version == 2:
+            return lambda t, h: fn(c, t, h, 1)
+        self._event = ctypes.c_bool()
+        self._terminate = ctypes.c_bool()
+        self._early = ctypes.c_bool()
+        self._last = ctypes.c_double()
+        refs = tuple(ctypes.byref(x) for x in (self._event, self._terminate, self._early, self._last))
+
+        def do_step3(t: float, h: float) -> int:
+            st = fn(c, t, h, True, *refs)
+            if st <= 1 and self._terminate.value:
+                self._fail_terminate(t)
+            return st
+
+        return do_step3
+
+    def _fail_terminate(self, t: float) -> None:
+        last = f"; FMU says: {self.messages[-1]}" if self.messages else ""
+        raise FmuError(f"FMU {self.name!r}: fmi3DoStep asked to terminate the simulation at t = {t!r} s{last}",
+                       unit=self.name, function="fmi3DoStep", status="terminateSimulation", time=t)
+
+    def step(self, t: float, h: float, inputs: Sequence[Any]) -> list[Any]:  # replaced in bind()
+        raise RuntimeError("bind() first")
+
+    def outputs(self, t: float = 0.0) -> list[Any]:
+        """Current values of the bound outputs (in bind order)."""
+        result: list[Any] = [None] * self._n_out
+        for g in self._bind_out:
+            st = g.call()
+            if st > 1:
+                self._fail(g.fname, st, t, g.names)
+            vals = [_decode(g.kind, v) for v in g.values]
+            if g.kind == "real":
+                s = sum(vals)
+                if s - s != 0.0:
+                    self._check_finite(g, vals, t)
+            for pos, v in zip(g.positions, vals):
+                result[pos] = v
+        return result
+
+    def _check_finite(self, group: _Group, vals: Sequence[float], t: float) -> None:
+        for var, v in zip(group.names, vals):
+            if not math.isfinite(v):
+                raise FmuError(f"FMU {self.name!r}: variable {var} is {v!r} (non-finite) at t = {t!r} s "
+                               f"({group.fname} after fmi{self.version}DoStep)", unit=self.name,
+                               function=group.fname, status="non-finite", time=t)
+
+    def set_value(self, var: str, value: Any, t: float) -> None:
+        """Set one variable (start value or event); typed by the model description."""
+        info = self.info.variables[var]
+        kind = info.kind
+        ctype = (_CTYPE2 if self.version == 2 else _CTYPE3)[kind]
+        vrs = (ctypes.c_uint * 1)(info.vr)
+        vals = (ctype * 1)(_encode(kind, value))
+        fname = f"fmi{self.version}Set{(_FN2 if self.version == 2 else _FN3)[kind]}"
+        fn = self._f[fname]
+        st = fn(self._c, vrs, 1, vals) if self.version == 2 else fn(self._c, vrs, 1, vals, 1)
+        if st > 1:
+            self._fail(fname, st, t, (var,))
+
+    def read(self, names: Sequence[str], t: float = 0.0) -> list[Any]:
+        """Values of any variables by name (slow path, for checks and tests)."""
+        saved = (self._bind_out, self._n_out)
+        try:
+            self._bind_out = self._groups(names, "Get")
+            self._n_out = len(names)
+            return self.outputs(t)
+        finally:
+            self._bind_out, self._n_out = saved

@@ -1,0 +1,145 @@
+"""Metrics of a recorded result: pure functions of sampled signals, SI units.
+
+Every function takes the sample times ``t`` [s] and values ``y`` of one signal
+(numpy arrays of equal length, ``t`` increasing) and returns a float, or NaN when
+the event it measures does not occur (e.g. a response that never reaches 90 %).
+Crossing times are interpolated linearly between samples.  ``start`` is the time
+of the command or disturbance the metric refers to; ``stop`` ends the window.
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from orchestrator.scenario import MetricSpec
+
+__all__ = ["tracking_error_2norm", "rise_time_90", "overshoot", "peak", "final", "max_dip", "dip_time",
+           "restore_time", "compute", "metric_unit"]
+
+
+def _window(t: np.ndarray, y: np.ndarray, start: float, stop: float | None) -> tuple[np.ndarray, np.ndarray]:
+    t = np.asarray(t, dtype=float)
+    y = np.asarray(y, dtype=float)
+    hi = np.inf if stop is None else stop
+    mask = (t >= start - 1e-12) & (t <= hi + 1e-12)
+    return t[mask], y[mask]
+
+
+def _crossing(t: np.ndarray, y: np.ndarray, level: float, rising: bool) -> float:
+    """First time ``y`` reaches ``level`` (from below if ``rising``), linearly interpolated."""
+    hit = y >= level if rising else y <= level
+    idx = np.flatnonzero(hit)
+    if idx.size == 0:
+        return math.nan
+    i = int(idx[0])
+    if i == 0:
+        return float(t[0])
+    y0, y1 = y[i - 1], y[i]
+    return float(t[i - 1] + (t[i] - t[i - 1]) * (level - y0) / (y1 - y0))
+
+
+def tracking_error_2norm(t, e, *, start: float = 0.0, stop: float | None = None) -> float:
+    """:math:`\\|e\\|_2 = (\\int e(t)^2\\,dt)^{1/2}` over the window, trapezoidal rule; unit [e]*s^0.5."""
+    t, e = _window(t, e, start, stop)
+    if t.size < 2:
+        return math.nan
+    e2 = e * e
+    return float(math.sqrt(np.sum(0.5 * (e2[1:] + e2[:-1]) * np.diff(t))))
+
+
+def rise_time_90(t, y, *, target: float | None = None, start: float = 0.0, stop: float | None = None) -> float:
+    """Time from ``start`` until :math:`y` first reaches :math:`y_0 + 0.9 (y_\\infty - y_0)` [s].
+
+    :math:`y_0 = y(start)`, :math:`y_\\infty` = ``target`` or the last sample.
+    """
+    t, y = _window(t, y, start, stop)
+    if t.size < 2:
+        return math.nan
+    y0 = float(y[0])
+    yf = float(y[-1]) if target is None else target
+    if yf == y0:
+        return math.nan
+    rising = yf > y0
+    return _crossing(t, y, y0 + 0.9 * (yf - y0), rising) - float(t[0])
+
+
+def overshoot(t, y, *, target: float | None = None, start: float = 0.0, stop: float | None = None) -> float:
+    """Largest excursion beyond the target, relative to the step size: :math:`\\max(0, (y_{peak} - y_\\infty)/(y_\\infty - y_0))` [1]."""
+    t, y = _window(t, y, start, stop)
+    if t.size < 2:
+        return math.nan
+    y0 = float(y[0])
+    yf = float(y[-1]) if target is None else target
+    if yf == y0:
+        return math.nan
+    beyond = (y - yf) / (yf - y0)
+    return float(max(0.0, beyond.max()))
+
+
+def peak(t, y, *, start: float = 0.0, stop: float | None = None) -> float:
+    """The sample of largest magnitude, with its sign [y]."""
+    t, y = _window(t, y, start, stop)
+    if y.size == 0:
+        return math.nan
+    return float(y[int(np.argmax(np.abs(y)))])
+
+
+def final(t, y, *, start: float = 0.0, stop: float | None = None) -> float:
+    """The last sample of the window [y]."""
+    t, y = _window(t, y, start, stop)
+    return float(y[-1]) if y.size else math.nan
+
+
+def _dip(t, y, start, stop):
+    t, y = _window(t, y, start, stop)
+    if t.size < 2:
+        return t, y, math.nan, -1
+    dev = np.abs(y - y[0])
+    i = int(np.argmax(dev))
+    return t, dev, float(dev[i]), i
+
+
+def max_dip(t, y, *, start: float = 0.0, stop: float | None = None) -> float:
+    """:math:`\\max_{t \\ge start} |y(t) - y(start)|`: the dip after a disturbance at ``start`` [y]."""
+    return _dip(t, y, start, stop)[2]
+
+
+def dip_time(t, y, *, start: float = 0.0, stop: float | None = None) -> float:
+    """Time from ``start`` to the largest deviation [s]."""
+    tw, dev, dip, i = _dip(t, y, start, stop)
+    return math.nan if i < 0 else float(tw[i] - tw[0])
+
+
+def restore_time(t, y, *, start: float = 0.0, stop: float | None = None) -> float:
+    """Time from ``start`` until, after the dip, :math:`|y - y(start)|` is back to 0.1 of the dip [s]."""
+    tw, dev, dip, i = _dip(t, y, start, stop)
+    if i < 0 or dip == 0:
+        return math.nan
+    cross = _crossing(tw[i:], dev[i:], 0.1 * dip, rising=False)
+    return cross - float(tw[0])
+
+
+_FUNCS = {"tracking_error_2norm": tracking_error_2norm, "rise_time_90": rise_time_90, "overshoot": overshoot,
+          "peak": peak, "final": final, "max_dip": max_dip, "dip_time": dip_time, "restore_time": restore_time}
+_TARGETED = ("rise_time_90", "overshoot")
+
+
+def metric_unit(kind: str, signal_unit: str | None) -> str:
+    """SI unit of a metric given the unit of its signal ('' if the signal's unit is unknown)."""
+    if kind in ("rise_time_90", "dip_time", "restore_time"):
+        return "s"
+    if kind == "overshoot":
+        return "1"
+    if kind == "tracking_error_2norm":
+        return f"{signal_unit}*s^0.5" if signal_unit else "s^0.5"
+    return signal_unit or ""
+
+
+def compute(spec: MetricSpec, t, y) -> float:
+    """Evaluate one scenario metric on the recorded signal."""
+    fn = _FUNCS[spec.kind]
+    kwargs = {"start": spec.start, "stop": spec.stop}
+    if spec.kind in _TARGETED:
+        kwargs["target"] = spec.target
+    return fn(t, y, **kwargs)

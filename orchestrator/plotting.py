@@ -1,0 +1,86 @@
+"""Plots of results, in the layout of the paper's figures; the only module importing matplotlib.
+
+Default layout (each panel drawn if its signal was recorded), as in the paper's
+Figs. 3 and 7: left column position (with command and reference-model output of
+the first run, dashed), velocity and current command; right column, when
+recorded, estimated disturbance current, compensation current and identified
+mass.  Several runs are overlaid, one labelled curve each.
+"""
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Sequence
+
+from orchestrator.errors import CosimError
+from orchestrator.results import Result
+
+__all__ = ["PAPER_LAYOUT", "plot_results"]
+
+PAPER_LAYOUT: tuple[tuple[tuple[str, str, str], ...], ...] = (
+    (("plant.x", "position x", "m"), ("plant.v", "velocity v", "m/s"), ("controller.iq_c", "current command i*_q", "A")),
+    (("observer.eps_d", "estimated disturbance current eps_d", "A"),
+     ("observer.iq_comp", "compensation current dI*_qr", "A"),
+     ("observer.dM_hat", "identified mass dM_hat", "kg")),
+)
+_REFERENCES = {"plant.x": ("controller.x_cmd", "controller.x_ref")}
+
+
+def plot_results(results: Sequence[Result], out: Path | str, *, signals: Sequence[str] | None = None,
+                 labels: Sequence[str] | None = None) -> Path:
+    """Draw ``results`` overlaid into the PNG ``out``; return its path.
+
+    Parameters
+    ----------
+    results : sequence of Result
+        Runs to overlay.
+    signals : sequence of str, optional
+        Recorded column names, one panel each; default :data:`PAPER_LAYOUT`.
+    labels : sequence of str, optional
+        One curve label per run (default: the scenario names).
+    """
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    if not results:
+        raise CosimError("plot: no results given")
+    if labels is not None and len(labels) != len(results):
+        raise CosimError(f"plot: {len(labels)} labels for {len(results)} results")
+    labels = list(labels) if labels else [r.label for r in results]
+    first = results[0]
+    if signals:
+        for s in signals:
+            first[s]  # raises with the closest names
+        columns = [tuple((s, s, str(first.metadata.get("units", {}).get(s) or "")) for s in signals)]
+    else:
+        columns = [tuple(p for p in col if p[0] in first.signals) for col in PAPER_LAYOUT]
+        columns = [c for c in columns if c]
+        if not columns:
+            raise CosimError(f"{first.path}: none of the paper's signals were recorded; give --signals")
+    rows = max(len(c) for c in columns)
+    fig, axes = plt.subplots(rows, len(columns), figsize=(6.0 * len(columns), 2.4 * rows), squeeze=False,
+                             sharex=True)
+    for j, col in enumerate(columns):
+        for i in range(rows):
+            ax = axes[i][j]
+            if i >= len(col):
+                ax.set_visible(False)
+                continue
+            name, title, unit = col[i]
+            for ref in _REFERENCES.get(name, ()) if not signals else ():
+                if ref in first.signals:
+                    ax.plot(first.time, first[ref], "--", lw=0.9, color="0.5", label=f"{ref} ({labels[0]})")
+            for res, label in zip(results, labels):
+                if name in res.signals:
+                    ax.plot(res.time, res[name], lw=1.2, label=label)
+            ax.set_ylabel(f"{title} [{unit}]" if unit else title)
+            ax.grid(True, lw=0.3)
+            ax.legend(fontsize=7, loc="best")
+        axes[rows - 1][j].set_xlabel("time [s]")
+    fig.tight_layout()
+    out = Path(out)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(out, dpi=120)
+    plt.close(fig)
+    return out

@@ -1,0 +1,566 @@
+"""Read a YAML scenario file into a :class:`~orchestrator.scenario.Scenario`.
+
+The only module that knows the file format (documented in ``docs/scenarios.md``).
+Every key is checked; unknown keys are errors with the closest valid names;
+all problems are collected and raised together as one
+:class:`~orchestrator.errors.ScenarioError`, one line per problem naming the
+file and the key path.
+
+``include`` (a path or a list of paths, relative to the including file) merges
+base scenarios first, in order, then the including file on top:
+
+- mappings merge key by key, recursively;
+- any other value (number, string, list) replaces the base value whole;
+- a key set to ``null`` removes that key from the merged result.
+"""
+from __future__ import annotations
+
+import copy
+from fractions import Fraction
+from pathlib import Path
+from typing import Any, Iterable
+
+import yaml
+
+from fmus.build import BUILTIN
+from orchestrator.errors import ScenarioError, suggest
+from orchestrator.scenario import (ALGORITHMS, METRIC_KINDS, Connection, Constant, CsvSignal, EventSpec, FmuSpec,
+                                   InputSpec, MasterSpec, MetricSpec, Ramp, RecordSpec, Scenario, Sine, Step, Table,
+                                   VarRef)
+from orchestrator.timebase import parse_duration
+
+__all__ = ["load_scenario", "parse_scenario", "merge", "apply_overrides", "read_yaml"]
+
+TOP_KEYS = ("include", "name", "description", "stop_time", "master", "fmus", "connections", "inputs",
+            "events", "record", "metrics")
+MASTER_KEYS = ("algorithm", "order", "base_step")
+FMU_KEYS = ("fmu", "step", "start")
+CONNECTION_KEYS = ("from", "delay", "gain", "offset")
+SIGNAL_KEYS = {
+    "constant": ("value",),
+    "step": ("at", "before", "after"),
+    "ramp": ("start", "slope", "initial", "stop"),
+    "sine": ("amplitude", "frequency", "phase", "offset", "start"),
+    "table": ("points", "interpolation"),
+    "csv": ("file", "column", "time_column", "interpolation"),
+}
+SIGNAL_REQUIRED = {"constant": ("value",), "step": ("after",), "ramp": ("slope",),
+                   "sine": ("amplitude", "frequency"), "table": ("points",), "csv": ("file", "column")}
+EVENT_KEYS = ("at", "set", "value")
+RECORD_KEYS = ("interval", "variables")
+METRIC_KEYS = ("kind", "signal", "target", "start", "stop", "unit")
+INTERPOLATIONS = ("linear", "hold")
+
+_Path = tuple[str, ...]
+
+
+class _Problems:
+    """Collects problems as ``file: key.path: message`` lines."""
+
+    def __init__(self, origins: dict[_Path, Path], default: str) -> None:
+        self.lines: list[str] = []
+        self.origins = origins
+        self.default = default
+
+    def add(self, path: _Path, message: str) -> None:
+        origin = self.default
+        for n in range(len(path), -1, -1):
+            if path[:n] in self.origins:
+                origin = str(self.origins[path[:n]])
+                break
+        key = ".".join(path) if path else "(top level)"
+        self.lines.append(f"{origin}: {key}: {message}")
+
+    def raise_if_any(self) -> None:
+        if self.lines:
+            raise ScenarioError("\n".join(self.lines), problems=self.lines)
+
+
+def read_yaml(path: Path) -> Any:
+    """Parse one YAML file; a syntax error becomes a one-line :class:`ScenarioError`."""
+    try:
+        text = path.read_text(encoding="utf-8")
+    except FileNotFoundError:
+        raise ScenarioError(f"{path}: scenario file not found") from None
+    except OSError as exc:
+        raise ScenarioError(f"{path}: cannot read scenario file ({exc.strerror})") from None
+    try:
+        return yaml.safe_load(text)
+    except yaml.YAMLError as exc:
+        mark = getattr(exc, "problem_mark", None)
+        where = f" at line {mark.line + 1}, column {mark.column + 1}" if mark else ""
+        problem = getattr(exc, "problem", None) or str(exc).splitlines()[0]
+        raise ScenarioError(f"{path}: invalid YAML{where}: {problem}") from None
+
+
+def merge(base: Any, over: Any) -> Any:
+    """Deep-merge ``over`` onto ``base`` (rules in the module docstring); the inputs are not changed."""
+    return _merge(base, {(): Path()}, over, {(): Path()})[0]
+
+
+def _lookup(origins: dict[_Path, Path], path: _Path) -> Path:
+    for n in range(len(path), -1, -1):
+        if path[:n] in origins:
+            return origins[path[:n]]
+    return Path()
+
+
+def _merge(base: Any, base_origins: dict[_Path, Path], over: Any, over_origins: dict[_Path, Path],
+           path: _Path = ()) -> tuple[Any, dict[_Path, Path]]:
+    """Merge and track, for error messages, which file each key path came from."""
+    origins = dict(base_origins)
+    if isinstance(base, dict) and isinstance(over, dict):
+        result = dict(base)
+        for key, value in over.items():
+            sub = (*path, str(key))
+            if value is None:
+                result.pop(key, None)
+                origins = {k: v for k, v in origins.items() if k[:len(sub)] != sub}
+            elif key in result:
+                result[key], origins = _merge(result[key], origins, value, over_origins, sub)
+            else:
+                result[key] = copy.deepcopy(value)
+                origins = {k: v for k, v in origins.items() if k[:len(sub)] != sub}
+                origins[sub] = _lookup(over_origins, sub)
+                origins.update({k: v for k, v in over_origins.items() if k[:len(sub)] == sub})
+        return result, origins
+    origins = {k: v for k, v in origins.items() if k[:len(path)] != path or not path}
+    origins[path] = _lookup(over_origins, path)
+    origins.update({k: v for k, v in over_origins.items() if k[:len(path)] == path and path})
+    return copy.deepcopy(over), origins
+
+
+def _load_merged(path: Path, chain: tuple[Path, ...] = ()) -> tuple[dict, dict[_Path, Path]]:
+    """Load ``path`` with its includes merged; return the data and the origin of each key path."""
+    path = path.resolve()
+    if path in chain:
+        cycle = " -> ".join(p.name for p in (*chain, path))
+        raise ScenarioError(f"{chain[-1]}: include: circular include {cycle}")
+    if chain and not path.is_file():
+        raise ScenarioError(f"{chain[-1]}: include: included scenario {path} not found")
+    data = read_yaml(path)
+    if data is None:
+        data = {}
+    if not isinstance(data, dict):
+        raise ScenarioError(f"{path}: (top level): expected a mapping of scenario keys, got {type(data).__name__}")
+    includes = data.get("include", [])
+    if isinstance(includes, str):
+        includes = [includes]
+    if not isinstance(includes, list) or not all(isinstance(i, str) for i in includes):
+        raise ScenarioError(f"{path}: include: expected a file name or a list of file names, got {includes!r}")
+    merged: dict = {}
+    origins: dict[_Path, Path] = {(): path}
+    for inc in includes:
+        base, base_origins = _load_merged(path.parent / inc, (*chain, path))
+        merged, origins = _merge(merged, origins, base, base_origins)
+    own = {k: v for k, v in data.items() if k != "include"}
+    merged, origins = _merge(merged, origins, own, {(): path})
+    return merged, origins
+
+
+def apply_overrides(data: dict, overrides: Iterable[str], problems: _Problems) -> dict:
+    """Apply ``--set fmu.param=value`` overrides to the merged mapping (start values)."""
+    data = copy.deepcopy(data)
+    fmus = data.get("fmus") if isinstance(data.get("fmus"), dict) else {}
+    for item in overrides:
+        where = ("--set", item)
+        name, sep, text = item.partition("=")
+        unit, dot, var = name.strip().partition(".")
+        if not sep or not dot or not unit or not var:
+            problems.add(where, "expected FMU.VARIABLE=VALUE, e.g. plant.M=13.65")
+            continue
+        if unit not in fmus:
+            problems.add(where, f"no FMU named {unit!r} in the scenario{suggest(unit, fmus)}")
+            continue
+        try:
+            value = yaml.safe_load(text) if text.strip() else None
+        except yaml.YAMLError:
+            value = text
+        if value is None or isinstance(value, (list, dict)):
+            problems.add(where, f"expected a number, boolean or string value, got {text!r}")
+            continue
+        spec = fmus[unit] if isinstance(fmus[unit], dict) else {}
+        start = spec.setdefault("start", {})
+        if isinstance(start, dict):
+            start[var] = value
+    return data
+
+
+def load_scenario(path: Path | str, overrides: Iterable[str] = ()) -> Scenario:
+    """Read scenario file ``path`` (with its includes) and ``--set`` overrides into a :class:`Scenario`.
+
+    Raises
+    ------
+    ScenarioError
+        With every problem found, one line each.
+    """
+    path = Path(path).resolve()
+    data, origins = _load_merged(path)
+    problems = _Problems(origins, str(path))
+    data = apply_overrides(data, overrides, problems)
+    return _build(data, path, problems)
+
+
+def parse_scenario(data: dict, *, source: Path | None = None, overrides: Iterable[str] = ()) -> Scenario:
+    """Build a :class:`Scenario` from an already loaded mapping (no includes)."""
+    where = Path(source).resolve() if source else Path("<scenario>")
+    problems = _Problems({(): where}, str(where))
+    if not isinstance(data, dict):
+        raise ScenarioError(f"{where}: (top level): expected a mapping of scenario keys")
+    data = apply_overrides(data, overrides, problems)
+    return _build(data, where, problems)
+
+
+# --------------------------------------------------------------------------- building
+
+
+def _keys(node: Any, path: _Path, allowed: Iterable[str], problems: _Problems, *,
+          required: Iterable[str] = ()) -> dict:
+    allowed = tuple(allowed)
+    if not isinstance(node, dict):
+        problems.add(path, f"expected a mapping with keys {', '.join(allowed)}, got {_kind(node)}")
+        return {}
+    for key in node:
+        if key not in allowed:
+            problems.add((*path, str(key)), f"unknown key{suggest(str(key), allowed)} (allowed: {', '.join(allowed)})")
+    for key in required:
+        if key not in node:
+            problems.add((*path, key), "required key is missing")
+    return node
+
+
+def _kind(value: Any) -> str:
+    return "nothing" if value is None else f"{type(value).__name__} {value!r}"
+
+
+def _number(node: dict, key: str, path: _Path, problems: _Problems, default: float | None = None) -> float | None:
+    if key not in node:
+        return default
+    value = node[key]
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        if isinstance(value, str):
+            try:
+                return float(value)
+            except ValueError:
+                pass
+        problems.add((*path, key), f"expected a number, got {_kind(value)}")
+        return default
+    return float(value)
+
+
+def _time(node: dict, key: str, path: _Path, problems: _Problems, default: Fraction | None = None) -> Fraction | None:
+    if key not in node:
+        return default
+    try:
+        return parse_duration(node[key], what="", allow_zero=True)
+    except ScenarioError as exc:
+        problems.add((*path, key), str(exc).lstrip(": "))
+        return default
+
+
+def _varref(text: Any, path: _Path, problems: _Problems) -> VarRef | None:
+    if not isinstance(text, str) or "." not in text.strip(".") or text.startswith("."):
+        problems.add(path, f"expected FMU.VARIABLE such as 'plant.x', got {_kind(text)}")
+        return None
+    unit, _, var = text.partition(".")
+    return VarRef(unit=unit.strip(), var=var.strip())
+
+
+def _scalar(value: Any, path: _Path, problems: _Problems) -> object:
+    if isinstance(value, (bool, int, float, str)):
+        return value
+    problems.add(path, f"expected a number, boolean or string, got {_kind(value)}")
+    return None
+
+
+def _build(data: dict, source: Path, problems: _Problems) -> Scenario:
+    _keys(data, (), TOP_KEYS, problems, required=("stop_time", "fmus"))
+    name = data.get("name", source.stem)
+    if not isinstance(name, str):
+        problems.add(("name",), f"expected a string, got {_kind(name)}")
+        name = source.stem
+    description = data.get("description", "")
+    if not isinstance(description, str):
+        problems.add(("description",), f"expected a string, got {_kind(description)}")
+        description = ""
+    stop = Fraction(0)
+    if "stop_time" in data:
+        try:
+            stop = parse_duration(data["stop_time"], what="")
+        except ScenarioError as exc:
+            problems.add(("stop_time",), str(exc).lstrip(": "))
+
+    fmus = _fmus(data.get("fmus", {}), source, problems)
+    names = [f.name for f in fmus]
+    master = _master(data.get("master", {}), names, problems)
+    connections = _connections(data.get("connections", {}), problems)
+    inputs = _inputs(data.get("inputs", {}), source, problems)
+    events = _events(data.get("events", {}), problems)
+    record = _record(data.get("record", {}), problems)
+    metrics = _metrics(data.get("metrics", {}), problems)
+
+    known = set(names)
+    refs: list[tuple[_Path, VarRef]] = []
+    refs += [(("connections", str(c.dst)), c.dst) for c in connections]
+    refs += [(("connections", str(c.dst), "from"), c.src) for c in connections]
+    refs += [(("inputs", str(i.dst)), i.dst) for i in inputs]
+    refs += [(("events", e.label, "set"), e.target) for e in events]
+    refs += [(("record", "variables"), v) for v in (record.variables or ())]
+    refs += [(("metrics", m.label, "signal"), m.signal) for m in metrics]
+    for path, ref in refs:
+        if ref.unit not in known:
+            problems.add(path, f"no FMU named {ref.unit!r} (in {str(ref)!r}){suggest(ref.unit, known)}")
+    driven: dict[str, _Path] = {}
+    for path, ref in [(p, r) for p, r in refs if p[0] in ("connections", "inputs") and len(p) == 2]:
+        if str(ref) in driven and driven[str(ref)] != path:
+            problems.add(path, f"input {ref} is already driven by {'.'.join(driven[str(ref)])}")
+        driven.setdefault(str(ref), path)
+    problems.raise_if_any()
+    return Scenario(name=name, description=description, source=source, stop_time=stop, master=master,
+                    fmus=tuple(fmus), connections=tuple(connections), inputs=tuple(inputs), events=tuple(events),
+                    record=record, metrics=tuple(metrics), resolved=data)
+
+
+def _fmus(node: Any, source: Path, problems: _Problems) -> list[FmuSpec]:
+    if not isinstance(node, dict) or not node:
+        problems.add(("fmus",), f"expected a mapping of FMU instance names to FMU specs, got {_kind(node)}")
+        return []
+    result = []
+    for name, spec in node.items():
+        path = ("fmus", str(name))
+        if not isinstance(name, str) or not name.isidentifier():
+            problems.add(path, "an FMU instance name must be an identifier (letters, digits, _)")
+            continue
+        spec = _keys(spec, path, FMU_KEYS, problems, required=("fmu", "step"))
+        fmu = spec.get("fmu")
+        builtin = False
+        fmu_file = None
+        if not isinstance(fmu, str) or not fmu:
+            if "fmu" in spec:
+                problems.add((*path, "fmu"), f"expected a built-in FMU name ({', '.join(BUILTIN)}) or a path to an .fmu file, got {_kind(fmu)}")
+            fmu = ""
+        elif fmu in BUILTIN:
+            builtin = True
+        else:
+            fmu_file = (source.parent / fmu).resolve()
+            if not fmu.endswith(".fmu"):
+                problems.add((*path, "fmu"), f"{fmu!r} is neither a built-in FMU ({', '.join(BUILTIN)}) nor an .fmu file path{suggest(fmu, BUILTIN)}")
+        step = Fraction(0)
+        if "step" in spec:
+            try:
+                step = parse_duration(spec["step"], what="")
+            except ScenarioError as exc:
+                problems.add((*path, "step"), str(exc).lstrip(": "))
+        start = spec.get("start", {})
+        pairs: list[tuple[str, object]] = []
+        if not isinstance(start, dict):
+            problems.add((*path, "start"), f"expected a mapping of variable names to values, got {_kind(start)}")
+        else:
+            for var, value in start.items():
+                value = _scalar(value, (*path, "start", str(var)), problems)
+                pairs.append((str(var), value))
+        result.append(FmuSpec(name=name, source=fmu, builtin=builtin, path=fmu_file, step=step, start=tuple(pairs)))
+    return result
+
+
+def _master(node: Any, names: list[str], problems: _Problems) -> MasterSpec:
+    node = _keys(node, ("master",), MASTER_KEYS, problems)
+    algorithm = node.get("algorithm", "gauss-seidel")
+    if algorithm not in ALGORITHMS:
+        problems.add(("master", "algorithm"), f"expected one of {', '.join(ALGORITHMS)}, got {_kind(algorithm)}{suggest(str(algorithm), ALGORITHMS)}")
+        algorithm = "gauss-seidel"
+    order = node.get("order")
+    if order is not None:
+        if not isinstance(order, list) or not all(isinstance(o, str) for o in order):
+            problems.add(("master", "order"), f"expected a list of FMU instance names, got {_kind(order)}")
+            order = None
+        else:
+            for o in order:
+                if o not in names:
+                    problems.add(("master", "order"), f"no FMU named {o!r}{suggest(o, names)}")
+            missing = [n for n in names if n not in order]
+            dupes = sorted({o for o in order if order.count(o) > 1})
+            if missing:
+                problems.add(("master", "order"), f"must list every FMU once; missing {', '.join(missing)}")
+            if dupes:
+                problems.add(("master", "order"), f"must list every FMU once; repeated {', '.join(dupes)}")
+            if algorithm == "jacobi":
+                problems.add(("master", "order"), "jacobi steps all due FMUs from the same values: an order has no meaning; remove it")
+            order = tuple(order)
+    base = None
+    if "base_step" in node:
+        try:
+            base = parse_duration(node["base_step"], what="")
+        except ScenarioError as exc:
+            problems.add(("master", "base_step"), str(exc).lstrip(": "))
+    return MasterSpec(algorithm=algorithm, order=order, base_step=base)
+
+
+def _connections(node: Any, problems: _Problems) -> list[Connection]:
+    if not isinstance(node, dict):
+        problems.add(("connections",), f"expected a mapping 'FMU.input: FMU.output' (or input: {{from: ..., delay: ...}}), got {_kind(node)}")
+        return []
+    result = []
+    for dst_text, spec in node.items():
+        path = ("connections", str(dst_text))
+        dst = _varref(dst_text, path, problems)
+        if isinstance(spec, str):
+            spec = {"from": spec}
+        spec = _keys(spec, path, CONNECTION_KEYS, problems, required=("from",))
+        src = _varref(spec["from"], (*path, "from"), problems) if "from" in spec else None
+        delay = _time(spec, "delay", path, problems, Fraction(0))
+        gain = _number(spec, "gain", path, problems, 1.0)
+        offset = _number(spec, "offset", path, problems, 0.0)
+        if dst and src:
+            result.append(Connection(src=src, dst=dst, delay=delay, gain=gain, offset=offset))
+    return result
+
+
+def _inputs(node: Any, source: Path, problems: _Problems) -> list[InputSpec]:
+    if not isinstance(node, dict):
+        problems.add(("inputs",), f"expected a mapping 'FMU.input: signal', got {_kind(node)}")
+        return []
+    result = []
+    for dst_text, spec in node.items():
+        path = ("inputs", str(dst_text))
+        dst = _varref(dst_text, path, problems)
+        if isinstance(spec, (int, float)) and not isinstance(spec, bool):
+            spec = {"kind": "constant", "value": spec}
+        if not isinstance(spec, dict):
+            problems.add(path, f"expected a number or a signal mapping with 'kind', got {_kind(spec)}")
+            continue
+        kind = spec.get("kind")
+        if kind not in SIGNAL_KEYS:
+            problems.add((*path, "kind"), f"expected one of {', '.join(SIGNAL_KEYS)}, got {_kind(kind)}{suggest(str(kind), SIGNAL_KEYS)}")
+            continue
+        spec = _keys(spec, path, ("kind", *SIGNAL_KEYS[kind]), problems, required=SIGNAL_REQUIRED[kind])
+        signal = _signal(kind, spec, path, source, problems)
+        if dst and signal is not None:
+            result.append(InputSpec(dst=dst, signal=signal))
+    return result
+
+
+def _seconds(spec: dict, key: str, path: _Path, problems: _Problems, default: float | None) -> float | None:
+    value = _time(spec, key, path, problems, None)
+    return default if value is None else float(value)
+
+
+def _signal(kind: str, spec: dict, path: _Path, source: Path, problems: _Problems):
+    num = lambda key, default=0.0: _number(spec, key, path, problems, default)  # noqa: E731
+    if kind == "constant":
+        return Constant(value=num("value"))
+    if kind == "step":
+        return Step(at=_seconds(spec, "at", path, problems, 0.0), before=num("before"), after=num("after"))
+    if kind == "ramp":
+        return Ramp(start=_seconds(spec, "start", path, problems, 0.0), slope=num("slope"), initial=num("initial"),
+                    stop=_seconds(spec, "stop", path, problems, None))
+    if kind == "sine":
+        freq = spec.get("frequency")
+        if isinstance(freq, str) and freq.strip().lower().endswith("hz"):
+            try:
+                frequency = float(1 / parse_duration(freq, what=""))
+            except ScenarioError as exc:
+                problems.add((*path, "frequency"), str(exc).lstrip(": "))
+                frequency = 0.0
+        else:
+            frequency = num("frequency")
+        return Sine(amplitude=num("amplitude"), frequency=frequency, phase=num("phase"), offset=num("offset"),
+                    start=_seconds(spec, "start", path, problems, 0.0))
+    interpolation = spec.get("interpolation", "linear")
+    if interpolation not in INTERPOLATIONS:
+        problems.add((*path, "interpolation"), f"expected one of {', '.join(INTERPOLATIONS)}, got {_kind(interpolation)}")
+        interpolation = "linear"
+    if kind == "table":
+        points = spec.get("points")
+        ok = (isinstance(points, list) and len(points) >= 1
+              and all(isinstance(p, list) and len(p) == 2 and all(isinstance(x, (int, float)) and not isinstance(x, bool) for x in p)
+                      for p in points))
+        if not ok:
+            problems.add((*path, "points"), "expected a list of [time, value] pairs of numbers, e.g. [[0, 0], [0.1, 1e-3]]")
+            return None
+        times = tuple(float(p[0]) for p in points)
+        if any(b <= a for a, b in zip(times, times[1:])):
+            problems.add((*path, "points"), "the times must increase strictly")
+            return None
+        return Table(times=times, values=tuple(float(p[1]) for p in points), interpolation=interpolation)
+    file = spec.get("file")
+    column = spec.get("column")
+    time_column = spec.get("time_column", "time")
+    for key, value in (("file", file), ("column", column), ("time_column", time_column)):
+        if not isinstance(value, str):
+            problems.add((*path, key), f"expected a string, got {_kind(value)}")
+            return None
+    csv_path = (source.parent / file).resolve()
+    if not csv_path.is_file():
+        problems.add((*path, "file"), f"CSV file {csv_path} not found")
+        return None
+    return CsvSignal(path=csv_path, column=column, time_column=time_column, interpolation=interpolation)
+
+
+def _events(node: Any, problems: _Problems) -> list[EventSpec]:
+    if not isinstance(node, dict):
+        problems.add(("events",), f"expected a mapping of event labels to {{at, set, value}}, got {_kind(node)}")
+        return []
+    result = []
+    for label, spec in node.items():
+        path = ("events", str(label))
+        spec = _keys(spec, path, EVENT_KEYS, problems, required=EVENT_KEYS)
+        at = _time(spec, "at", path, problems, None)
+        target = _varref(spec["set"], (*path, "set"), problems) if "set" in spec else None
+        value = _scalar(spec["value"], (*path, "value"), problems) if "value" in spec else None
+        if at is not None and target is not None and value is not None:
+            result.append(EventSpec(label=str(label), at=at, target=target, value=value))
+    result.sort(key=lambda e: e.at)
+    return result
+
+
+def _record(node: Any, problems: _Problems) -> RecordSpec:
+    node = _keys(node, ("record",), RECORD_KEYS, problems)
+    interval = None
+    if "interval" in node:
+        try:
+            interval = parse_duration(node["interval"], what="")
+        except ScenarioError as exc:
+            problems.add(("record", "interval"), str(exc).lstrip(": "))
+    variables = None
+    if "variables" in node:
+        raw = node["variables"]
+        if not isinstance(raw, list) or not raw:
+            problems.add(("record", "variables"), f"expected a non-empty list of FMU.VARIABLE names, got {_kind(raw)}")
+        else:
+            refs = [_varref(v, ("record", "variables"), problems) for v in raw]
+            variables = tuple(r for r in refs if r is not None)
+            dupes = sorted({str(r) for r in variables if [str(x) for x in variables].count(str(r)) > 1})
+            if dupes:
+                problems.add(("record", "variables"), f"listed more than once: {', '.join(dupes)}")
+    return RecordSpec(interval=interval, variables=variables)
+
+
+def _metrics(node: Any, problems: _Problems) -> list[MetricSpec]:
+    if not isinstance(node, dict):
+        problems.add(("metrics",), f"expected a mapping of metric labels to {{kind, signal, ...}}, got {_kind(node)}")
+        return []
+    result = []
+    for label, spec in node.items():
+        path = ("metrics", str(label))
+        spec = _keys(spec, path, METRIC_KEYS, problems, required=("signal",))
+        kind = spec.get("kind", label)
+        if kind not in METRIC_KINDS:
+            what = "kind" if "kind" in spec else None
+            hint = suggest(str(kind), METRIC_KINDS)
+            problems.add((*path, what) if what else path,
+                         f"unknown metric {kind!r}{hint} (expected one of {', '.join(METRIC_KINDS)}; "
+                         "give 'kind' when the label is not a metric name)")
+            continue
+        signal = _varref(spec["signal"], (*path, "signal"), problems) if "signal" in spec else None
+        unit = spec.get("unit")
+        if unit is not None and not isinstance(unit, str):
+            problems.add((*path, "unit"), f"expected a unit string such as 'm', got {_kind(unit)}")
+            unit = None
+        target = _number(spec, "target", path, problems, None)
+        start = _seconds(spec, "start", path, problems, 0.0)
+        stop = _seconds(spec, "stop", path, problems, None)
+        if signal is not None:
+            result.append(MetricSpec(label=str(label), kind=kind, signal=signal, target=target, start=start,
+                                     stop=stop, unit=unit))
+    return result

@@ -1,0 +1,155 @@
+"""Exact time: durations as rationals, the master's base tick, seconds only at the edges.
+
+The master keeps time as an integer count ``k`` of one base step ``base``
+(a :class:`fractions.Fraction` of a second).  The simulation time of tick
+``k`` is :math:`t_k = k \\cdot base`, computed from the counter, never
+accumulated.  Every communication step, delay, event time, recording
+interval and the stop time must be a whole number of ticks.
+"""
+from __future__ import annotations
+
+import math
+import re
+from fractions import Fraction
+
+from orchestrator.errors import ScenarioError, TimingError
+
+__all__ = ["REL_TOL", "MAX_HYPERPERIOD", "parse_duration", "simplest_within", "snap",
+           "gcd_all", "to_ticks", "fmt_seconds", "tick_time"]
+
+REL_TOL = Fraction(1, 10**9)
+"""Relative tolerance within which a duration is taken as a whole number of ticks."""
+
+MAX_HYPERPERIOD = 1_000_000
+"""Largest repeat period of the schedule, in ticks, the master accepts."""
+
+_UNITS = {"s": Fraction(1), "ms": Fraction(1, 1000), "us": Fraction(1, 10**6),
+          "µs": Fraction(1, 10**6), "ns": Fraction(1, 10**9), "min": Fraction(60)}
+_RATES = {"hz": Fraction(1), "khz": Fraction(1000), "mhz": Fraction(10**6)}
+_NUMBER = r"[+-]?(?:\d+(?:\.\d*)?|\.\d+)(?:[eE][+-]?\d+)?"
+_PATTERN = re.compile(rf"^\s*({_NUMBER})(?:\s*/\s*({_NUMBER}))?\s*([a-zA-Zµ]*)\s*$")
+
+
+def parse_duration(value: object, *, what: str, allow_zero: bool = False) -> Fraction:
+    """Parse a duration in seconds into an exact rational.
+
+    Accepted forms: a number (``0.001``, ``2e-3``), a ratio (``"1/30000"``),
+    a number or ratio with a time unit (``"1 ms"``, ``"33.3 us"``, ``"1/30 ms"``)
+    or a rate whose period is the duration (``"30 kHz"`` -> 1/30000 s).
+
+    Parameters
+    ----------
+    value : str, int or float
+        The text or number from the scenario.
+    what : str
+        Name of the quantity for the error message (e.g. ``"fmus.plant.step"``).
+    allow_zero : bool
+        Accept 0 (for delays and times); steps must be positive.
+
+    Returns
+    -------
+    Fraction
+        The duration in seconds, exact for decimal and ratio literals.
+
+    Raises
+    ------
+    ScenarioError
+        If the text is not a duration or is negative (or zero when not allowed).
+    """
+    if isinstance(value, bool) or value is None:
+        raise ScenarioError(f"{what}: expected a duration such as 1e-3, '1/30000', '1 ms' or '30 kHz', got {value!r}")
+    if isinstance(value, int):
+        result = Fraction(value)
+    elif isinstance(value, float):
+        if not math.isfinite(value):
+            raise ScenarioError(f"{what}: expected a finite duration, got {value!r}")
+        result = Fraction(repr(value))
+    elif isinstance(value, str):
+        match = _PATTERN.match(value)
+        if match is None:
+            raise ScenarioError(f"{what}: cannot read {value!r} as a duration; expected e.g. 1e-3, '1/30000', '1 ms' or '30 kHz'")
+        num, den, unit = match.groups()
+        number = Fraction(num) / (Fraction(den) if den else 1)
+        unit_l = unit.lower()
+        if unit == "" or unit in _UNITS:
+            result = number * _UNITS.get(unit, Fraction(1))
+        elif unit_l in _RATES:
+            if number <= 0:
+                raise ScenarioError(f"{what}: a rate must be positive, got {value!r}")
+            result = 1 / (number * _RATES[unit_l])
+        else:
+            raise ScenarioError(f"{what}: unknown unit {unit!r} in {value!r}; expected one of "
+                                f"{', '.join([*_UNITS, 'Hz', 'kHz', 'MHz'])}")
+    else:
+        raise ScenarioError(f"{what}: expected a duration such as 1e-3, '1/30000', '1 ms' or '30 kHz', got {value!r}")
+    if result < 0 or (result == 0 and not allow_zero):
+        raise ScenarioError(f"{what}: expected a {'non-negative' if allow_zero else 'positive'} duration, got {value!r}")
+    return result
+
+
+def simplest_within(lo: Fraction, hi: Fraction) -> Fraction:
+    """Return the rational with the smallest denominator in ``[lo, hi]`` (``0 < lo <= hi``).
+
+    Continued-fraction (Stern-Brocot) search, exact.
+    """
+    fl = lo.numerator // lo.denominator
+    if Fraction(fl) == lo:
+        return Fraction(fl)
+    if fl + 1 <= hi:
+        return Fraction(fl + 1)
+    # lo and hi share the integer part fl: recurse on the reciprocals of the fractional parts
+    return fl + 1 / simplest_within(1 / (hi - fl), 1 / (lo - fl))
+
+
+def snap(value: Fraction) -> Fraction:
+    """The simplest rational within ``REL_TOL`` of ``value``.
+
+    Turns the float noise of a literal such as ``3.3333333333333335e-05`` back
+    into ``1/30000``; exact literals such as ``2e-3`` stay as they are.
+    """
+    if value <= 0:
+        return value
+    return simplest_within(value * (1 - REL_TOL), value * (1 + REL_TOL))
+
+
+def gcd_all(values: list[Fraction]) -> Fraction:
+    """Greatest common divisor of positive rationals: gcd(a/b, c/d) = gcd(a d, c b) / (b d)."""
+    result = Fraction(0)
+    for v in values:
+        if v <= 0:
+            continue
+        if result == 0:
+            result = v
+            continue
+        den = result.denominator * v.denominator // math.gcd(result.denominator, v.denominator)
+        result = Fraction(math.gcd(int(result * den), int(v * den)), den)
+    return result
+
+
+def to_ticks(value: Fraction, base: Fraction, *, what: str, allow_zero: bool = True) -> int:
+    """Express ``value`` as a whole number of ticks of ``base``.
+
+    Raises
+    ------
+    TimingError
+        If ``value / base`` is not an integer within the relative tolerance ``REL_TOL``.
+    """
+    n = round(value / base)
+    if abs(value - n * base) > REL_TOL * max(value, base) or (n == 0 and not allow_zero and value != 0):
+        raise TimingError(f"{what} = {fmt_seconds(value)} is not a whole number of ticks of the base step "
+                          f"{fmt_seconds(base)} ({float(value / base):.9g} ticks)")
+    if n == 0 and not allow_zero:
+        raise TimingError(f"{what} = {fmt_seconds(value)} must be at least one base step {fmt_seconds(base)}")
+    return int(n)
+
+
+def fmt_seconds(value: Fraction) -> str:
+    """Human form of an exact duration: ``'1/30000 s'``, ``'0.002 s'``."""
+    if value.denominator == 1 or (10**12 % value.denominator == 0):
+        return f"{float(value):.12g} s"
+    return f"{value.numerator}/{value.denominator} s"
+
+
+def tick_time(k: int, base: Fraction) -> float:
+    """Simulation time of tick ``k`` in seconds, correctly rounded: ``k * base``."""
+    return (k * base.numerator) / base.denominator

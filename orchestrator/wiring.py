@@ -1,0 +1,303 @@
+"""Check a scenario against the FMUs' model descriptions and turn it into the master's plan.
+
+Input: a :class:`~orchestrator.scenario.Scenario` and one
+:class:`~orchestrator.fmu_unit.FmuInfo` per instance (plain data, nothing
+instantiated).  Output: a :class:`Setup` holding the :class:`~orchestrator.master.Plan`
+in ticks.  Every problem is collected and reported with the file and key path:
+unknown variables (with the closest names), a connection from an input or to an
+output, type mismatches, start values or events on variables that cannot take them,
+timing that does not fit the tick grid, and algebraic loops.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from fractions import Fraction
+from pathlib import Path
+
+from orchestrator.errors import ScenarioError, TimingError, suggest
+from orchestrator.fmu_unit import FmuInfo
+from orchestrator.graph import derive_order
+from orchestrator.master import Action, Drive, Link, Plan
+from orchestrator.scenario import Scenario, VarRef
+from orchestrator.signals import make_signal
+from orchestrator.timebase import MAX_HYPERPERIOD, fmt_seconds, gcd_all, snap, to_ticks
+
+__all__ = ["Setup", "wire", "resolve_fmu_paths"]
+
+
+@dataclass(frozen=True, slots=True, kw_only=True)
+class Setup:
+    """A checked scenario, ready to run.
+
+    ``order_source`` says where the Gauss-Seidel order came from (``explicit``,
+    ``derived``) or ``jacobi``; ``units`` maps each recorded column to its SI unit
+    as the model description declares it (None if undeclared).
+    """
+
+    scenario: Scenario
+    infos: dict[str, FmuInfo]
+    plan: Plan
+    order_source: str
+    units: dict[str, str | None]
+
+
+def resolve_fmu_paths(scenario: Scenario, fmu_dir: Path | str) -> dict[str, Path]:
+    """FMU file of each instance; built-in FMUs are built into ``fmu_dir`` if missing or stale."""
+    from fmus import build as fmu_build
+
+    paths = {}
+    for spec in scenario.fmus:
+        if spec.builtin:
+            try:
+                paths[spec.name] = fmu_build.ensure_built(spec.source, fmu_dir)
+            except (RuntimeError, OSError) as exc:
+                raise ScenarioError(f"{scenario.source}: fmus.{spec.name}.fmu: cannot build built-in FMU "
+                                    f"{spec.source!r}: {exc}") from None
+        else:
+            if spec.path is None or not spec.path.is_file():
+                raise ScenarioError(f"{scenario.source}: fmus.{spec.name}.fmu: FMU file {spec.path} not found")
+            paths[spec.name] = spec.path
+    return paths
+
+
+class _Problems:
+    def __init__(self, source: Path | None) -> None:
+        self.source = source
+        self.lines: list[str] = []
+        self.timing_only = True
+
+    def add(self, key: str, message: str, *, timing: bool = False) -> None:
+        self.lines.append(f"{self.source}: {key}: {message}")
+        self.timing_only &= timing
+
+    def raise_if_any(self) -> None:
+        if self.lines:
+            cls = TimingError if self.timing_only else ScenarioError
+            raise cls("\n".join(self.lines), problems=self.lines)
+
+
+_PY_TYPE = {"real": "a number", "integer": "an integer", "boolean": "true or false", "string": "a string"}
+
+
+def _type_ok(kind: str, value: object) -> bool:
+    if kind == "real":
+        return isinstance(value, (int, float)) and not isinstance(value, bool)
+    if kind == "integer":
+        return isinstance(value, int) and not isinstance(value, bool)
+    if kind == "boolean":
+        return isinstance(value, bool)
+    return isinstance(value, str)
+
+
+def _var(infos: dict[str, FmuInfo], ref: VarRef, key: str, problems: _Problems, *,
+         causality: tuple[str, ...] | None = None, role: str = ""):
+    info = infos.get(ref.unit)
+    if info is None:
+        problems.add(key, f"no FMU named {ref.unit!r}{suggest(ref.unit, infos)}")
+        return None
+    var = info.variables.get(ref.var)
+    if var is None:
+        pool = [v.name for v in info.variables.values() if causality is None or v.causality in causality]
+        problems.add(key, f"FMU {ref.unit!r} ({info.model_name}) has no variable {ref.var!r}"
+                          f"{suggest(ref.var, pool) or suggest(ref.var, info.variables)}")
+        return None
+    if var.kind is None:
+        problems.add(key, f"{ref} has type {var.type}{' (array)' if var.type in ('Real', 'Float64') else ''}, "
+                          "which the master does not exchange (Real/Float64, Integer/Int32/Enumeration, Boolean, String)")
+        return None
+    if causality is not None and var.causality not in causality:
+        names = [v.name for v in info.variables.values() if v.causality in causality]
+        problems.add(key, f"{ref} is {_article(var.causality)} {var.causality} of {ref.unit!r}; {role} "
+                          f"(candidates: {', '.join(names[:12]) or 'none'})")
+        return None
+    return var
+
+
+def _article(word: str) -> str:
+    return "an" if word[:1] in "aeiou" else "a"
+
+
+def wire(scenario: Scenario, infos: dict[str, FmuInfo]) -> Setup:
+    """Check ``scenario`` against ``infos`` (one per FMU instance) and build its :class:`Setup`.
+
+    Raises
+    ------
+    ScenarioError
+        With every problem found (a :class:`TimingError` if all are about timing).
+    """
+    problems = _Problems(scenario.source)
+    seen: dict[Path, str] = {}
+    for spec in scenario.fmus:
+        info = infos[spec.name]
+        if info.only_once_per_process and info.path in seen:
+            problems.add(f"fmus.{spec.name}.fmu", f"{info.path.name} can be instantiated only once per process "
+                                                  f"(canBeInstantiatedOnlyOncePerProcess) and is also used by {seen[info.path]!r}")
+        seen.setdefault(info.path, spec.name)
+        for var_name, value in spec.start:
+            key = f"fmus.{spec.name}.start.{var_name}"
+            var = _var(infos, VarRef(unit=spec.name, var=var_name), key, problems,
+                       causality=("parameter", "input"), role="start values can be given only for parameters and inputs")
+            if var is None:
+                continue
+            if var.variability == "constant":
+                problems.add(key, f"{spec.name}.{var_name} is a constant and cannot be set")
+            elif value is not None and not _type_ok(var.kind, value):
+                problems.add(key, f"type mismatch: {spec.name}.{var_name} is {var.type}, expected {_PY_TYPE[var.kind]}, got {value!r}")
+
+    links, driven = [], {}
+    for c in scenario.connections:
+        key = f"connections.{c.dst}"
+        src = _var(infos, c.src, f"{key}.from", problems, causality=("output",),
+                   role="a connection must start at an output")
+        dst = _var(infos, c.dst, key, problems, causality=("input",), role="a connection must end at an input")
+        driven[str(c.dst)] = key
+        if src is None or dst is None:
+            continue
+        if src.kind != dst.kind:
+            problems.add(key, f"type mismatch: {c.src} is {src.type} but {c.dst} is {dst.type}")
+            continue
+        if (c.gain, c.offset) != (1.0, 0.0) and src.kind != "real":
+            problems.add(key, f"gain and offset apply to Real connections only; {c.src} is {src.type}")
+        links.append(c)
+
+    drives = []
+    for i in scenario.inputs:
+        key = f"inputs.{i.dst}"
+        dst = _var(infos, i.dst, key, problems, causality=("input",), role="an external signal must drive an input")
+        driven[str(i.dst)] = key
+        if dst is None:
+            continue
+        if dst.kind != "real":
+            problems.add(key, f"type mismatch: external signals are Real but {i.dst} is {dst.type}; "
+                              "set it with a start value or an event")
+            continue
+        try:
+            fn = make_signal(i.signal)
+        except ScenarioError as exc:
+            problems.add(key, str(exc))
+            continue
+        drives.append(Drive(dst_unit=i.dst.unit, dst_var=i.dst.var, fn=fn))
+
+    for e in scenario.events:
+        key = f"events.{e.label}.set"
+        var = _var(infos, e.target, key, problems, causality=("parameter", "input"),
+                   role="an event can set only a tunable parameter or an input")
+        if var is None:
+            continue
+        if var.causality == "parameter" and var.variability != "tunable":
+            problems.add(key, f"{e.target} is a {var.variability} parameter: it can only be given as a start value "
+                              "(an event needs variability='tunable')")
+        elif var.causality == "input" and str(e.target) in driven:
+            problems.add(key, f"{e.target} is driven by {driven[str(e.target)]}; an event may set only an undriven input")
+        elif not _type_ok(var.kind, e.value):
+            problems.add(f"events.{e.label}.value", f"type mismatch: {e.target} is {var.type}, expected "
+                                                    f"{_PY_TYPE[var.kind]}, got {e.value!r}")
+
+    if scenario.record.variables is None:
+        record = [VarRef(unit=s.name, var=o) for s in scenario.fmus for o in infos[s.name].outputs()
+                  if infos[s.name].variables[o].kind is not None]
+    else:
+        record = [r for r in scenario.record.variables
+                  if _var(infos, r, "record.variables", problems) is not None]
+    recorded = {str(r) for r in record}
+    units = {str(r): infos[r.unit].variables[r.var].unit for r in record}
+    for m in scenario.metrics:
+        key = f"metrics.{m.label}.signal"
+        var = _var(infos, m.signal, key, problems)
+        if var is None:
+            continue
+        if str(m.signal) not in recorded:
+            problems.add(key, f"{m.signal} is not recorded; add it to record.variables")
+        elif var.kind not in ("real", "integer"):
+            problems.add(key, f"metrics need a numeric signal; {m.signal} is {var.type}")
+
+    plan_args = _timing(scenario, infos, problems)
+    order_source = "jacobi"
+    order = tuple(s.name for s in scenario.fmus)
+    if scenario.master.algorithm == "gauss-seidel":
+        if scenario.master.order is not None:
+            order, order_source = scenario.master.order, "explicit"
+        elif not problems.lines:
+            edges = [(c.src.unit, c.src.var, c.dst.unit, c.dst.var) for c in links if c.delay == 0]
+            try:
+                order = derive_order(order, edges, lambda u, v: infos[u].feedthrough(v))
+                order_source = "derived"
+            except ScenarioError as exc:
+                problems.add("master.order", str(exc))
+    problems.raise_if_any()
+
+    base, stop, steps, delays, events, record_every = plan_args
+    plan = Plan(base=base, stop=stop, steps=tuple((n, steps[n]) for n in order),
+                algorithm=scenario.master.algorithm,
+                links=tuple(Link(src_unit=c.src.unit, src_var=c.src.var, dst_unit=c.dst.unit, dst_var=c.dst.var,
+                                 delay=delays[str(c.dst)], gain=c.gain, offset=c.offset) for c in links),
+                drives=tuple(drives),
+                actions=tuple(Action(tick=events[e.label], unit=e.target.unit, var=e.target.var, value=e.value,
+                                     label=e.label) for e in scenario.events),
+                record_every=record_every, record=tuple((r.unit, r.var) for r in record))
+    return Setup(scenario=scenario, infos=infos, plan=plan, order_source=order_source, units=units)
+
+
+def _timing(scenario: Scenario, infos: dict[str, FmuInfo], problems: _Problems):
+    """Base step, stop, steps, delays, event ticks and recording interval, in ticks."""
+    steps_s = {s.name: snap(s.step) for s in scenario.fmus}
+    delays_s = {str(c.dst): snap(c.delay) for c in scenario.connections}
+    if scenario.master.base_step is not None:
+        base = snap(scenario.master.base_step)
+        where = "the master.base_step"
+    else:
+        base = gcd_all([*steps_s.values(), *(d for d in delays_s.values() if d > 0)])
+        where = "the base step"
+    steps, delays, events = {}, {}, {}
+    if base <= 0:
+        return base, 0, steps, delays, events, 1
+    for name, value in steps_s.items():
+        try:
+            steps[name] = to_ticks(value, base, what=f"step of {name}", allow_zero=False)
+        except TimingError as exc:
+            problems.add(f"fmus.{name}.step", str(exc), timing=True)
+    for dst, value in delays_s.items():
+        try:
+            delays[dst] = to_ticks(value, base, what=f"delay of {dst}")
+        except TimingError as exc:
+            problems.add(f"connections.{dst}.delay", str(exc), timing=True)
+    stop = 0
+    try:
+        stop = to_ticks(snap(scenario.stop_time), base, what="stop_time", allow_zero=False)
+    except TimingError as exc:
+        problems.add("stop_time", str(exc), timing=True)
+    for name, n in steps.items():
+        if stop and stop % n and not infos[name].can_handle_variable_step:
+            problems.add("stop_time", f"stop_time = {fmt_seconds(scenario.stop_time)} is not a whole number of "
+                                      f"steps of {name} ({fmt_seconds(scenario.fmu(name).step)}), and {name} cannot "
+                                      "shorten its last step (canHandleVariableCommunicationStepSize is false)",
+                         timing=True)
+    for e in scenario.events:
+        try:
+            events[e.label] = to_ticks(snap(e.at), base, what=f"time of event {e.label}")
+        except TimingError as exc:
+            problems.add(f"events.{e.label}.at", str(exc), timing=True)
+            continue
+        if stop and events[e.label] >= stop:
+            problems.add(f"events.{e.label}.at", f"event at {fmt_seconds(e.at)} is not before stop_time "
+                                                 f"{fmt_seconds(scenario.stop_time)}", timing=True)
+    interval = scenario.record.interval
+    if interval is None:
+        interval = min(steps_s.values())
+    record_every = 1
+    try:
+        record_every = to_ticks(snap(interval), base, what="record.interval", allow_zero=False)
+    except TimingError as exc:
+        problems.add("record.interval", str(exc), timing=True)
+    period = record_every
+    for n in steps.values():
+        period = period * n // math.gcd(period, n)
+    if period > MAX_HYPERPERIOD:
+        problems.add("master", f"{where} {fmt_seconds(base)} is too fine to run: the schedule repeats only every "
+                               f"{period} ticks (limit {MAX_HYPERPERIOD}); choose steps that are simple multiples "
+                               "of one another", timing=True)
+    if stop > 2**53:
+        problems.add("stop_time", f"{stop} ticks of {fmt_seconds(base)} exceed the exact range of the time stamps",
+                     timing=True)
+    return base, stop, steps, delays, events, record_every

@@ -1,0 +1,88 @@
+"""Fixtures of the orchestrator tests: probe FMUs built with pythonfmu and a C FMU built with gcc.
+
+Everything is built once per session into a temporary folder and run through fmpy.
+"""
+from __future__ import annotations
+
+import shutil
+import subprocess
+import sys
+import zipfile
+from pathlib import Path
+
+import pytest
+
+HERE = Path(__file__).resolve().parent
+PROBES = HERE / "probes"
+C_PLANT = HERE / "c_plant"
+REPO = HERE.parents[1]
+SCENARIOS = REPO / "scenarios"
+
+_BUILD = """
+import sys
+from pythonfmu.builder import FmuBuilder
+FmuBuilder.build_FMU(sys.argv[1], dest=sys.argv[2])
+"""
+
+
+def build_probe(module: str, out: Path) -> Path:
+    """Build ``probes/<module>.py`` with pythonfmu into ``out`` (in a child interpreter)."""
+    proc = subprocess.run([sys.executable, "-c", _BUILD, str(PROBES / f"{module}.py"), str(out)],
+                          capture_output=True, text=True)
+    assert proc.returncode == 0, proc.stderr
+    fmus = {"lpmsm_probe_clock": "ProbeClock", "lpmsm_probe_echo": "ProbeEcho"}
+    return out / f"{fmus[module]}.fmu"
+
+
+def build_c_plant(out: Path) -> Path:
+    """Compile ``c_plant/c_mass_damper.c`` against fmpy's FMI 2.0 headers and zip it as CMassDamper.fmu."""
+    import fmpy
+
+    headers = Path(fmpy.__file__).parent / "c-code"
+    assert (headers / "fmi2Functions.h").is_file(), "fmpy ships the FMI 2.0 headers in fmpy/c-code"
+    work = out / "c_build"
+    binaries = work / "binaries" / fmpy.platform
+    binaries.mkdir(parents=True, exist_ok=True)
+    library = binaries / f"CMassDamper{fmpy.sharedLibraryExtension}"
+    proc = subprocess.run(["gcc", "-shared", "-fPIC", "-O2", "-Wall", "-Werror", f"-I{headers}",
+                           str(C_PLANT / "c_mass_damper.c"), "-o", str(library), "-lm"],
+                          capture_output=True, text=True)
+    assert proc.returncode == 0, proc.stderr
+    fmu = out / "CMassDamper.fmu"
+    with zipfile.ZipFile(fmu, "w") as zf:
+        zf.write(C_PLANT / "modelDescription.xml", "modelDescription.xml")
+        zf.write(library, f"binaries/{fmpy.platform}/{library.name}")
+    return fmu
+
+
+@pytest.fixture(scope="session")
+def probe_dir(tmp_path_factory) -> Path:
+    return tmp_path_factory.mktemp("probes")
+
+
+@pytest.fixture(scope="session")
+def clock_fmu(probe_dir) -> Path:
+    """ProbeClock.fmu: outputs t_start, t_end, n, u_seen of its last step."""
+    return build_probe("lpmsm_probe_clock", probe_dir)
+
+
+@pytest.fixture(scope="session")
+def echo_fmu(probe_dir) -> Path:
+    """ProbeEcho.fmu: echoes u, k_in, b_in, s_in; fails on request."""
+    return build_probe("lpmsm_probe_echo", probe_dir)
+
+
+@pytest.fixture(scope="session")
+def c_plant_fmu(tmp_path_factory) -> Path:
+    """CMassDamper.fmu compiled with gcc; the tests using it skip when gcc is absent."""
+    if shutil.which("gcc") is None:
+        pytest.skip("gcc is not installed: cannot compile the C test FMU")
+    return build_c_plant(tmp_path_factory.mktemp("c_fmu"))
+
+
+def write_scenario(path: Path, text: str) -> Path:
+    """Write a scenario file (dedented) and return its path."""
+    import textwrap
+
+    path.write_text(textwrap.dedent(text).lstrip(), encoding="utf-8")
+    return path
