@@ -135,3 +135,20 @@ def test_overridden_tracking_spec_changes_everything():
     assert d.mu_dr == pytest.approx(core.reference_pole(0.05) * 0.05 / 0.04, rel=1e-9)
     dip, _, restore = _simulated_features(d.spec.plant, d.Kvp, d.exact.Kpp, d.exact.Kpi)
     assert dip == pytest.approx(10e-6, rel=5e-3) and restore == pytest.approx(0.1, rel=5e-3)
+
+
+def test_only_the_correct_step_response_reproduces_published_gains():
+    """Among the readings of the printed eq. (18)-(30), the correct step response is the one near eq. (31)."""
+    from fmus.controller import lpmsm_design_paper as readings
+    r = readings.paper_readings()
+
+    def distance(g):
+        return max(abs(g["Kpp"] / core.PAPER_KPP - 1), abs(g["Kpi"] / core.PAPER_KPI - 1))
+
+    used = distance(r["step_response_Kvp_2407"])
+    assert used < 0.05
+    for other in ("literal_eq29_30", "printed_d2_171", "step_response_restore_0p9"):
+        assert distance(r[other]) > 3 * used, other
+    # the published gains fall short of the specs on the reduced model they were designed on
+    assert r["paper_gains_on_reduced_model"]["dip_m"] == pytest.approx(9.89e-6, rel=2e-3)
+    assert r["paper_gains_on_reduced_model"]["restore_s"] == pytest.approx(0.0962, rel=2e-3)

@@ -16,6 +16,7 @@ from dataclasses import replace
 import numpy as np
 
 from fmus.controller import lpmsm_design as core
+from fmus.controller import lpmsm_design_paper as readings
 from fmus.controller import lpmsm_design_robust as robust
 
 __all__ = ["register", "design_summary", "paper_values", "tustin_error", "plot_w_limit"]
@@ -149,6 +150,7 @@ def design_summary(spec: core.DesignSpec, tau_d: float = 2e-3) -> dict:
         "w_limit": robust.w_limit_table(model, loop="full"),
         "w_limit_dob_only": robust.w_limit_table(model, loop="dob"),
     })
+    out["paper_readings"] = readings.paper_readings(spec, d)
     if whole_samples:  # the sampled-data loop needs the dead times in whole samples
         discrete = loop_model(d, tau_d, discrete=True)
         out["margins_discrete"] = _margins_json(discrete, spec.w)
@@ -232,6 +234,19 @@ def _table(s: dict) -> str:
         lines.append("  tau_d " + "".join(f"{r:>9s}" for r in ratios))
         for td, row in tab.items():
             lines.append(f"  {td:>5s} " + "".join(f"{'inf' if v is None else f'{v:.4f}':>9s}" for v in row.values()))
+    pr = s["paper_readings"]
+    lines.append("")
+    lines.append(f"readings of the printed PI design (published Kpp={core.PAPER_KPP}, Kpi={core.PAPER_KPI}):")
+    for key, text in (("step_response_Kvp_2407", "correct step response, design Kvp, spec fraction (used)"),
+                      ("literal_eq29_30", "eq. 29-30 as printed: impulse response, 0.9, volts"),
+                      ("printed_d2_171", "correct step response with printed d2=171.4647 (Kvp=2.041)"),
+                      ("step_response_restore_0p9", "correct step response, restore at 0.9 of the dip")):
+        g = pr[key]
+        lines.append(f"  {text:62s} " + ("no solution" if g is None else f"Kpp={g['Kpp']:.4f} Kpi={g['Kpi']:.4f}"))
+    on = pr["paper_gains_on_reduced_model"]
+    if on is not None:
+        lines.append(f"  published gains on the reduced model: dip {on['dip_m'] * 1e6:.4f} um, "
+                     f"restore {on['restore_s']:.4f} s")
     lines.append("")
     lines.append("Tustin error max |Hd-Hc|/|Hc| at Ts=%g s: G_dr %.3f%% / G_fc %.3f%% below 30 Hz, "
                  "%.3f%% / %.3f%% below 100 Hz" % (
