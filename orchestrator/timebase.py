@@ -63,13 +63,13 @@ def parse_duration(value: object, *, what: str, allow_zero: bool = False) -> Fra
     elif isinstance(value, float):
         if not math.isfinite(value):
             raise ScenarioError(f"{what}: expected a finite duration, got {value!r}")
-        result = Fraction(repr(value))
+        result = _decimal(repr(value))
     elif isinstance(value, str):
         match = _PATTERN.match(value)
         if match is None:
             raise ScenarioError(f"{what}: cannot read {value!r} as a duration; expected e.g. 1e-3, '1/30000', '1 ms' or '30 kHz'")
         num, den, unit = match.groups()
-        number = Fraction(num) / (Fraction(den) if den else 1)
+        number = _decimal(num) / (_decimal(den) if den else 1)
         unit_l = unit.lower()
         if unit == "" or unit in _UNITS:
             result = number * _UNITS.get(unit, Fraction(1))
@@ -87,6 +87,14 @@ def parse_duration(value: object, *, what: str, allow_zero: bool = False) -> Fra
     return result
 
 
+def _decimal(text: str) -> Fraction:
+    """Exact value of a decimal literal; a literal of 15 or more significant digits is float
+    output (``3.3333333333333335e-05``) and is snapped to the simplest rational within ``REL_TOL``."""
+    value = Fraction(text)
+    mantissa = re.split(r"[eE]", text)[0].replace(".", "").replace("-", "").replace("+", "").lstrip("0")
+    return snap(value) if len(mantissa) >= 15 else value
+
+
 def simplest_within(lo: Fraction, hi: Fraction) -> Fraction:
     """Return the rational with the smallest denominator in ``[lo, hi]`` (``0 < lo <= hi``).
 
@@ -102,11 +110,7 @@ def simplest_within(lo: Fraction, hi: Fraction) -> Fraction:
 
 
 def snap(value: Fraction) -> Fraction:
-    """The simplest rational within ``REL_TOL`` of ``value``.
-
-    Turns the float noise of a literal such as ``3.3333333333333335e-05`` back
-    into ``1/30000``; exact literals such as ``2e-3`` stay as they are.
-    """
+    """The simplest rational within ``REL_TOL`` of ``value``: ``3.3333333333333335e-05`` -> ``1/30000``."""
     if value <= 0:
         return value
     return simplest_within(value * (1 - REL_TOL), value * (1 + REL_TOL))

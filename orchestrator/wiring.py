@@ -21,7 +21,7 @@ from orchestrator.graph import derive_order
 from orchestrator.master import Action, Drive, Link, Plan
 from orchestrator.scenario import Scenario, VarRef
 from orchestrator.signals import make_signal
-from orchestrator.timebase import MAX_HYPERPERIOD, fmt_seconds, gcd_all, snap, to_ticks
+from orchestrator.timebase import MAX_HYPERPERIOD, fmt_seconds, gcd_all, to_ticks
 
 __all__ = ["Setup", "wire", "resolve_fmu_paths"]
 
@@ -241,10 +241,10 @@ def wire(scenario: Scenario, infos: dict[str, FmuInfo]) -> Setup:
 
 def _timing(scenario: Scenario, infos: dict[str, FmuInfo], problems: _Problems):
     """Base step, stop, steps, delays, event ticks and recording interval, in ticks."""
-    steps_s = {s.name: snap(s.step) for s in scenario.fmus}
-    delays_s = {str(c.dst): snap(c.delay) for c in scenario.connections}
+    steps_s = {s.name: s.step for s in scenario.fmus}
+    delays_s = {str(c.dst): c.delay for c in scenario.connections}
     if scenario.master.base_step is not None:
-        base = snap(scenario.master.base_step)
+        base = scenario.master.base_step
         where = "the master.base_step"
     else:
         base = gcd_all([*steps_s.values(), *(d for d in delays_s.values() if d > 0)])
@@ -264,7 +264,7 @@ def _timing(scenario: Scenario, infos: dict[str, FmuInfo], problems: _Problems):
             problems.add(f"connections.{dst}.delay", str(exc), timing=True)
     stop = 0
     try:
-        stop = to_ticks(snap(scenario.stop_time), base, what="stop_time", allow_zero=False)
+        stop = to_ticks(scenario.stop_time, base, what="stop_time", allow_zero=False)
     except TimingError as exc:
         problems.add("stop_time", str(exc), timing=True)
     for name, n in steps.items():
@@ -275,7 +275,7 @@ def _timing(scenario: Scenario, infos: dict[str, FmuInfo], problems: _Problems):
                          timing=True)
     for e in scenario.events:
         try:
-            events[e.label] = to_ticks(snap(e.at), base, what=f"time of event {e.label}")
+            events[e.label] = to_ticks(e.at, base, what=f"time of event {e.label}")
         except TimingError as exc:
             problems.add(f"events.{e.label}.at", str(exc), timing=True)
             continue
@@ -287,7 +287,7 @@ def _timing(scenario: Scenario, infos: dict[str, FmuInfo], problems: _Problems):
         interval = min(steps_s.values())
     record_every = 1
     try:
-        record_every = to_ticks(snap(interval), base, what="record.interval", allow_zero=False)
+        record_every = to_ticks(interval, base, what="record.interval", allow_zero=False)
     except TimingError as exc:
         problems.add("record.interval", str(exc), timing=True)
     period = record_every
