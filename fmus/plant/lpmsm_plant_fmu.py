@@ -112,6 +112,19 @@ class LpmsmPlant(Fmi2Slave):
                     description="Seed of the measurement noise; the noise at an instant depends only on "
                                 "(seed, time)"))
 
+    def to_xml(self, model_options=None):
+        """Model description, with ``dependencies=""`` on every output: no direct feedthrough.
+
+        The outputs at the end of a step depend on the inputs held during the step,
+        not on the inputs at the communication point, so a master need not step
+        the plant after its sources within a communication point (pythonfmu would
+        otherwise declare nothing, which FMI reads as "depends on every input").
+        """
+        root = super().to_xml({} if model_options is None else model_options)
+        for unknown in root.iterfind("ModelStructure/Outputs/Unknown"):
+            unknown.set("dependencies", "")
+        return root
+
     # -- helpers ---------------------------------------------------------------
     def _parameters(self) -> model.PlantParameters:
         values = {n: float(getattr(self, n)) for n in TUNABLE + FIXED}

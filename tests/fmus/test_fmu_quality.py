@@ -128,6 +128,12 @@ s.terminate()
 s.freeInstance()
 own = {m: getattr(mod, "__file__", None) for m, mod in sys.modules.items() if m.startswith("lpmsm_")}
 print(json.dumps({"leaks": leaks, "outputs": dict(zip(outs, values)), "modules": own, "unzip": str(d)}))
+sys.stdout.flush()
+# Skip interpreter finalization: after fmi2FreeInstance, pythonfmu 0.7.0's teardown at exit sometimes
+# aborts the process (seen for DisturbanceObserver, 7 of 20 runs, never for the plant); this test is about
+# loading, and test_runs_in_a_non_python_host checks a clean exit.
+import os
+os._exit(0)
 """
 
 

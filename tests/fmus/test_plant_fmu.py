@@ -5,6 +5,7 @@ import math
 
 import numpy as np
 import pytest
+from fmpy import read_model_description
 from scipy.signal import cont2discrete
 
 from fmpy_slave import Slave
@@ -50,6 +51,12 @@ def ideal_response(x0, v0, force, m, t):
     v = v0 * (1 - g) + force / D * g
     x = x0 + v0 * g / a + force / D * (t - g / a)
     return x, v
+
+
+def test_outputs_declare_no_direct_feedthrough(plant_fmu):
+    md = read_model_description(str(plant_fmu))
+    assert sorted(u.variable.name for u in md.outputs) == ["f_e", "iq", "v", "x"]
+    assert all(u.dependencies == [] for u in md.outputs)
 
 
 def test_outputs_valid_right_after_initialization(plant_fmu):
