@@ -168,9 +168,6 @@ class LpmsmPlant(Fmi2Slave):
                     or not (math.isfinite(self.sigma_x) and math.isfinite(self.sigma_v))):
                 raise model.PlantParameterError(
                     f"sigma_x={self.sigma_x!r}, sigma_v={self.sigma_v!r} (expected finite, >= 0)")
-            if self.ideal_current_loop:
-                self._state.i = min(max(self.iq_ref, -self.i_max), self.i_max) if math.isfinite(
-                    self.iq_ref) else 0.0
             self._publish()
         except Exception as exc:  # reported at the first do_step: a raise here would be fmi2Fatal
             self._failure = f"initialization failed: {type(exc).__name__}: {exc}"

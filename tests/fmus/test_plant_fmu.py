@@ -59,8 +59,10 @@ def test_outputs_declare_no_direct_feedthrough(plant_fmu):
     assert all(u.dependencies == [] for u in md.outputs)
 
 
-def test_outputs_valid_right_after_initialization(plant_fmu):
-    s = Slave(plant_fmu, {"iq_ref": 2.0})
+@pytest.mark.parametrize("ideal", [False, True])
+def test_outputs_valid_right_after_initialization(plant_fmu, ideal):
+    """At rest at x = 0 (the declared start values, initial = exact), whatever the first command."""
+    s = Slave(plant_fmu, {"iq_ref": 2.0, "ideal_current_loop": ideal})
     try:
         assert s.get("x", "v", "iq", "f_e") == [0.0, 0.0, 0.0, 0.0]
     finally:
