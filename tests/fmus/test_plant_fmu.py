@@ -204,3 +204,23 @@ def test_current_limit(plant_fmu, ideal):
     assert out[19, 0] == pytest.approx(7.5, abs=2e-3)
     assert out[-1, 0] == pytest.approx(5.0, abs=2e-3)
     assert out[-1, 1] == pytest.approx(KT * out[-1, 0], rel=1e-15)
+
+
+def test_variable_steps_within_each_millisecond(plant_fmu):
+    """Irregular steps (0.3, 7.25 and 22.45 ticks, summing to 1 ms) land on the 1 ms trajectory."""
+    def profile(ms):
+        return (2.0 if ms < 10 else -1.0), 0.5
+    ref = run(plant_fmu, 30, 20, profile)
+    s = Slave(plant_fmu)
+    rows = []
+    try:
+        for ms in range(20):
+            for start, ticks in ((0.0, 0.3), (0.3, 7.25), (7.55, 22.45)):
+                s.set(**dict(zip(("iq_ref", "f_load"), profile(ms))))
+                s.step(ms * 1e-3 + start * T, ticks * T)
+            rows.append(s.get("x", "v", "iq", "f_e"))
+    finally:
+        s.close()
+    err = np.max(np.abs(np.array(rows) - ref), axis=0) / np.max(np.abs(ref), axis=0)
+    print(f"irregular steps vs 1 ms: max rel diff x,v,iq,f_e = {err}")
+    assert np.all(err < 1e-12)
