@@ -260,7 +260,7 @@ class FmuUnit:
         self._n_out = 0
 
     def _log(self, env, instance, status, category, message) -> None:
-        text = (message or b"").decode("utf-8", "replace")
+        text = " ".join((message or b"").decode("utf-8", "replace").split())  # one line
         self.messages.append(f"[{STATUS[status] if 0 <= status < 6 else status}] {text}")
 
     def _log3(self, env, status, category, message) -> None:

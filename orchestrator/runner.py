@@ -104,12 +104,20 @@ def run_scenario(scenario: Scenario | Path | str, out_dir: Path | str | None = N
     Raises
     ------
     ScenarioError
-        Before anything runs, for an invalid scenario.
+        Before anything runs, for an invalid scenario (``run.json`` in an explicit ``out_dir``
+        then says ``invalid`` with the problems).
     FmuError
         When an FMU fails; the results directory then holds the rows recorded so far and
         ``run.json`` says ``incomplete`` with the error.
     """
-    setup = prepare(scenario, overrides=overrides, fmu_dir=fmu_dir)
+    try:
+        setup = prepare(scenario, overrides=overrides, fmu_dir=fmu_dir)
+    except CosimError as exc:
+        if out_dir is not None:  # say in the results directory why nothing ran
+            Path(out_dir).mkdir(parents=True, exist_ok=True)
+            write_json(Path(out_dir) / RUN, {"status": "invalid", "error": str(exc).splitlines(),
+                                             "orchestrator_version": version()})
+        raise
     scn = setup.scenario
     out = Path(out_dir) if out_dir is not None else Path("results") / scn.name
     out.mkdir(parents=True, exist_ok=True)
