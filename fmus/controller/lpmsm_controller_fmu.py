@@ -15,6 +15,7 @@ and fmi2Discard rather than silently re-discretized.
 from __future__ import annotations
 
 import math
+from operator import attrgetter
 
 from pythonfmu import Boolean, DefaultExperiment, Fmi2Causality, Fmi2Initial, Fmi2Slave, \
     Fmi2Variability, Real
@@ -42,6 +43,11 @@ _REAL_PARAMETERS = (
      Fmi2Variability.tunable),
 )
 
+#: Current values of every parameter, compared each step with those last applied to notice a parameter
+#: set during the run.  (Custom setter closures on the pythonfmu variables were tried first: with them the
+#: host interpreter crashed at exit in about half the runs when started without its site module.)
+_params_now = attrgetter(*(name for name, _, _ in _REAL_PARAMETERS), "adapt_ffc")
+
 
 class TwoDofController(Fmi2Slave):
     """Discrete 2-DOF position controller: reference model, realizable feedforward, position PI, velocity P."""
@@ -68,7 +74,7 @@ class TwoDofController(Fmi2Slave):
         self.x_ref = 0.0
         self.e_x = 0.0
         self._model = None
-        self._dirty = False
+        self._applied = None  # parameter values the model was built or retuned with
         self._error = None
 
         inp = dict(causality=Fmi2Causality.input, variability=Fmi2Variability.continuous)
@@ -85,17 +91,10 @@ class TwoDofController(Fmi2Slave):
         self.register_variable(Real("e_x", description="tracking error x_ref - x [m]", **out))
         for name, text, variability in _REAL_PARAMETERS:
             self.register_variable(Real(name, description=text, causality=Fmi2Causality.parameter,
-                                        variability=variability, setter=self._setter(name)))
+                                        variability=variability))
         self.register_variable(Boolean(
             "adapt_ffc", description="adapt the feedforward: M_eq = M + (1-w) dM_hat, D_eq = D + (1-w) dD_hat "
-            "(eq. 36-37)", causality=Fmi2Causality.parameter, variability=Fmi2Variability.tunable,
-            setter=self._setter("adapt_ffc")))
-
-    def _setter(self, name):
-        def set_value(value):
-            setattr(self, name, value)
-            self._dirty = True
-        return set_value
+            "(eq. 36-37)", causality=Fmi2Causality.parameter, variability=Fmi2Variability.tunable))
 
     def _params(self) -> ControllerParams:
         values = {name: float(getattr(self, name)) for name, _, _ in _REAL_PARAMETERS}
@@ -108,7 +107,7 @@ class TwoDofController(Fmi2Slave):
     def exit_initialization_mode(self):
         try:
             self._model = ControllerModel(self._params())
-            self._dirty = False
+            self._applied = _params_now(self)
             self._error = None
             self._publish(commit=False)
         except Exception as exc:  # reported here and again on every do_step (pythonfmu cannot return an error)
@@ -135,9 +134,9 @@ class TwoDofController(Fmi2Slave):
             if abs(step_size - Ts) > _STEP_RTOL * Ts:
                 return self._fail(f"communication step {step_size!r} s at t={current_time!r} s differs from "
                                   f"the sample period Ts={Ts!r} s the filters are discretized for")
-            if self._dirty:
+            if _params_now(self) != self._applied:  # a parameter was set since the last step
                 self._model.retune(self._params())
-                self._dirty = False
+                self._applied = _params_now(self)
             reason = self._publish(commit=True)
             if reason is not None:
                 return self._fail(f"{reason} at t={current_time!r} s")

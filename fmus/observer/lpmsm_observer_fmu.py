@@ -14,6 +14,7 @@ is refused with a logged reason and fmi2Discard.
 from __future__ import annotations
 
 import math
+from operator import attrgetter
 
 from pythonfmu import Boolean, DefaultExperiment, Fmi2Causality, Fmi2Initial, Fmi2Slave, \
     Fmi2Variability, Integer, Real
@@ -48,6 +49,10 @@ _PARAMETERS = (
      "zero-order hold, y -= Kt*Ts/2*iq_ref", _FIXED),
 )
 _CASTS = {Real: float, Integer: int, Boolean: bool}
+#: Current values of every parameter, compared each step with those last applied to notice a parameter
+#: set during the run.  (Custom setter closures on the pythonfmu variables were tried first: with them the
+#: host interpreter crashed at exit in about half the runs when started without its site module.)
+_params_now = attrgetter(*(name for name, *_ in _PARAMETERS))
 
 
 class DisturbanceObserver(Fmi2Slave):
@@ -76,7 +81,7 @@ class DisturbanceObserver(Fmi2Slave):
         self.dM_hat = 0.0
         self.dD_hat = 0.0
         self._model = None
-        self._dirty = False
+        self._applied = None  # parameter values the model was built or retuned with
         self._error = None
 
         inp = dict(causality=Fmi2Causality.input, variability=Fmi2Variability.continuous)
@@ -95,13 +100,7 @@ class DisturbanceObserver(Fmi2Slave):
         self.register_variable(Real("dD_hat", description="identified damping change [kg/s]", **out))
         for name, kind, text, variability in _PARAMETERS:
             self.register_variable(kind(name, description=text, causality=Fmi2Causality.parameter,
-                                        variability=variability, setter=self._setter(name)))
-
-    def _setter(self, name):
-        def set_value(value):
-            setattr(self, name, value)
-            self._dirty = True
-        return set_value
+                                        variability=variability))
 
     def _params(self) -> ObserverParams:
         return ObserverParams(**{name: _CASTS[kind](getattr(self, name)) for name, kind, *_ in _PARAMETERS})
@@ -113,7 +112,7 @@ class DisturbanceObserver(Fmi2Slave):
     def exit_initialization_mode(self):
         try:
             self._model = ObserverModel(self._params())
-            self._dirty = False
+            self._applied = _params_now(self)
             self._error = None
             self._publish(commit=False)
         except Exception as exc:  # reported here and again on every do_step (pythonfmu cannot return an error)
@@ -140,9 +139,9 @@ class DisturbanceObserver(Fmi2Slave):
             if abs(step_size - Ts) > _STEP_RTOL * Ts:
                 return self._fail(f"communication step {step_size!r} s at t={current_time!r} s differs from "
                                   f"the sample period Ts={Ts!r} s the filters are discretized for")
-            if self._dirty:
+            if _params_now(self) != self._applied:  # a parameter was set since the last step
                 self._model.retune(self._params())
-                self._dirty = False
+                self._applied = _params_now(self)
             reason = self._publish(commit=True)
             if reason is not None:
                 return self._fail(f"{reason} at t={current_time!r} s")

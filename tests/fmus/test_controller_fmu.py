@@ -89,23 +89,33 @@ def test_adapted_feedforward_uses_the_equivalent_mass_and_damping(controller_fmu
                                atol=1e-12 * np.max(np.abs(iq_ref)))
 
 
-def test_changing_the_feedforward_weights_online_keeps_the_filter_state_consistent(controller_fmu):
-    """After dM_hat jumps at sample K, iq_c equals the Tustin filter of the new G_fc run from the start.
+@pytest.mark.parametrize("how", ["identified-mass-input", "tuned-mass-parameter"])
+def test_changing_the_feedforward_weights_online_keeps_the_filter_state_consistent(controller_fmu, how):
+    """After M_eq changes at sample K, iq_c equals the Tustin filter of the new G_fc run from the start.
 
-    The jump at K is only the change of the transfer function; a single transposed-form biquad whose
-    coefficients are recomputed at K while keeping its state would not match (checked here too, so
-    the test can tell the two realizations apart).
+    M_eq changes either through the input dM_hat (adapt_ffc on) or by setting the tunable parameter M
+    during the run. The jump at K is only the change of the transfer function; a single transposed-form
+    biquad whose coefficients are recomputed at K while keeping its state would not match (checked
+    here too, so the test can tell the two realizations apart).
     """
     n, K = 160, 40
     u = _drive(n)
-    dM = np.where(np.arange(n) >= K, 9.1, 0.0)
-    u.update(dM_hat=dM, dD_hat=np.zeros(n))
-    rec = _run(controller_fmu, u, {"adapt_ffc": True})
+    s = Slave(controller_fmu, {"adapt_ffc": how == "identified-mass-input"}, name="ctl")
+    iq_c = np.empty(n)
+    try:
+        for k in range(n):
+            s.set(**{key: float(val[k]) for key, val in u.items()})
+            if k == K:
+                s.set(**({"dM_hat": 9.1} if how == "identified-mass-input" else {"M": 4.55 + 0.5 * 9.1}))
+            s.step(k * TS, TS)
+            iq_c[k] = s.get("iq_c")[0]
+    finally:
+        s.close()
     old, _ = _reference(u["x_cmd"], u["x"], u["v"])
     new, _ = _reference(u["x_cmd"], u["x"], u["v"], M=4.55 + 0.5 * 9.1)
     scale = np.max(np.abs(new))
-    np.testing.assert_allclose(rec["iq_c"][:K], old[:K], rtol=0, atol=1e-12 * scale)
-    np.testing.assert_allclose(rec["iq_c"][K:], new[K:], rtol=0, atol=1e-12 * scale)
+    np.testing.assert_allclose(iq_c[:K], old[:K], rtol=0, atol=1e-12 * scale)
+    np.testing.assert_allclose(iq_c[K:], new[K:], rtol=0, atol=1e-12 * scale)
 
     # the naive realization: one DF2T biquad of G_fc, coefficients swapped at K, state kept
     plant = design.PlantEstimate()
