@@ -152,3 +152,31 @@ def test_only_the_correct_step_response_reproduces_published_gains():
     # the published gains fall short of the specs on the reduced model they were designed on
     assert r["paper_gains_on_reduced_model"]["dip_m"] == pytest.approx(9.89e-6, rel=2e-3)
     assert r["paper_gains_on_reduced_model"]["restore_s"] == pytest.approx(0.0962, rel=2e-3)
+
+
+def test_core_module_ships_alone_in_the_fmu():
+    """lpmsm_design.py is imported top-level inside the controller FMU: numpy/scipy/stdlib imports only."""
+    import ast
+    from pathlib import Path
+    source = Path(core.__file__).read_text()
+    roots = set()
+    for node in ast.walk(ast.parse(source)):
+        if isinstance(node, ast.Import):
+            roots |= {a.name.split(".")[0] for a in node.names}
+        elif isinstance(node, ast.ImportFrom):
+            roots.add((node.module or "").split(".")[0])
+    assert roots <= {"__future__", "math", "dataclasses", "numpy", "scipy"}, roots
+
+
+@pytest.mark.parametrize("dip", [1e-6, 5e-6, 2e-5, 1e-3])
+@pytest.mark.parametrize("restore", [0.02, 0.3, 5.0])
+def test_any_spec_gives_gains_or_design_error(dip, restore):
+    """No spec ends in a traceback or NaN: either gains meeting it on the full loop, or a DesignError."""
+    try:
+        d = core.design(core.DesignSpec(dip=dip, restore_time=restore))
+    except core.DesignError as exc:
+        assert str(exc) and "nan" not in str(exc).lower()
+        return
+    assert d.exact.full.dip == pytest.approx(dip, rel=1e-6)
+    assert d.exact.full.restore_time == pytest.approx(restore, rel=1e-6)
+    assert np.isfinite([d.reduced.Kpp, d.reduced.Kpi, d.exact.Kpp, d.exact.Kpi]).all()

@@ -389,6 +389,15 @@ def reduced_model(c1: float, d2: float, d1: float, d0: float, omega: float) -> t
     return c1p / d2p, d1 / d2p, d0 / d2p
 
 
+def _root(f, lo: float, hi: float, what: str) -> float:
+    """Brent's method on a bracketed root; numerical failure becomes a DesignError."""
+    try:
+        with np.errstate(over="raise", invalid="raise", divide="raise"):
+            return float(optimize.brentq(f, lo, hi, xtol=1e-15, rtol=1e-13))
+    except (RuntimeError, ValueError, FloatingPointError) as exc:
+        raise DesignError(f"load response: {what} not found ({exc})") from None
+
+
 def _step_features(gain: float, den: list[float], fraction: float) -> RegulationResponse:
     """Dip, dip time and restore time of ``y(t) = gain * h(t)``, ``h`` the impulse response of ``1/den(s)``.
 
@@ -423,7 +432,7 @@ def _step_features(gain: float, den: list[float], fraction: float) -> Regulation
     if len(down) == 0:
         raise DesignError("load response has no dip (no maximum of the impulse response found)")
     i = down[0]
-    t_m = optimize.brentq(lambda t: dh(t)[0], grid[i], grid[i + 1], xtol=1e-15, rtol=1e-13)
+    t_m = _root(lambda t: dh(t)[0], grid[i], grid[i + 1], "dip time")
     h_m = h(t_m)[0]
     target = fraction * h_m
     after = grid > t_m
@@ -434,7 +443,7 @@ def _step_features(gain: float, den: list[float], fraction: float) -> Regulation
     ga = grid[after]
     j = cross[0]
     lo = t_m if j == 0 and g[0] <= 0 else ga[j]
-    t_r = optimize.brentq(lambda t: h(t)[0] - target, lo, ga[j + 1], xtol=1e-15, rtol=1e-13)
+    t_r = _root(lambda t: h(t)[0] - target, lo, ga[j + 1], "restore time")
     over = max(0.0, float(-(h(ga[j:]).min())) * abs(gain))
     return RegulationResponse(dip=abs(gain * h_m), dip_time=float(t_m), restore_time=float(t_r),
                               fraction=fraction, overshoot=over)
@@ -514,10 +523,19 @@ def pi_reduced(plant: PlantEstimate, Kvp: float, omega: float, spec: DesignSpec)
         return [r.dip / spec.dip - 1.0, r.restore_time / spec.restore_time - 1.0]
 
     kpp, kpi = _solve_pi(residual, _pi_guesses(), "reduced-model design")
-    return PiDesign(method="reduced", Kpp=kpp, Kpi=kpi,
-                    model=reduced_regulation_response(plant, Kvp, kpp, kpi, omega, spec.load_step,
-                                                      spec.restore_fraction),
-                    full=regulation_response(plant, Kvp, kpp, kpi, spec.load_step, spec.restore_fraction))
+    model = reduced_regulation_response(plant, Kvp, kpp, kpi, omega, spec.load_step, spec.restore_fraction)
+    full = regulation_response(plant, Kvp, kpp, kpi, spec.load_step, spec.restore_fraction)
+    _check_overshoot(full, kpp, kpi, spec, "reduced-model design")
+    return PiDesign(method="reduced", Kpp=kpp, Kpi=kpi, model=model, full=full)
+
+
+def _check_overshoot(r: RegulationResponse, kpp: float, kpi: float, spec: DesignSpec, what: str) -> None:
+    """The regulation spec asks for no overshoot: refuse gains whose full loop overshoots past the restore band."""
+    if r.overshoot > spec.restore_fraction * spec.dip:
+        raise DesignError(
+            f"{what}: Kpp={kpp:.4g}, Kpi={kpi:.4g} (dip={spec.dip:g} m, restore={spec.restore_time:g} s) make the "
+            f"full loop overshoot by {r.overshoot:.3g} m (spec: none, at most {spec.restore_fraction:g} of the dip)"
+        )
 
 
 def pi_exact(plant: PlantEstimate, Kvp: float, spec: DesignSpec,
@@ -530,6 +548,7 @@ def pi_exact(plant: PlantEstimate, Kvp: float, spec: DesignSpec,
     guesses = ([start] if start else []) + _pi_guesses()
     kpp, kpi = _solve_pi(residual, guesses, "full-model design")
     full = regulation_response(plant, Kvp, kpp, kpi, spec.load_step, spec.restore_fraction)
+    _check_overshoot(full, kpp, kpi, spec, "full-model design")
     return PiDesign(method="exact", Kpp=kpp, Kpi=kpi, model=full, full=full)
 
 

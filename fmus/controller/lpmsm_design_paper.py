@@ -39,8 +39,10 @@ def literal_eq29_30(plant: core.PlantEstimate, Kvp: float, omega: float, dip_vol
         x_r = -b1 / (a1 - a2) * (a1 * np.exp(-a1 * t_rd) - a2 * np.exp(-a2 * t_rd))                # (28)
         return [(x_m.real - dip_volts) / dip_volts, (0.9 * x_m.real - x_r.real) / dip_volts]       # (29)-(30)
 
-    sol = optimize.root(f, np.log([core.PAPER_KPP, core.PAPER_KPI]), method="hybr")
-    if not sol.success or max(abs(v) for v in f(sol.x)) > 1e-9:
+    with np.errstate(all="ignore"):
+        sol = optimize.root(f, np.log([core.PAPER_KPP, core.PAPER_KPI]), method="hybr")
+        residual = f(sol.x)
+    if not sol.success or not all(np.isfinite(residual)) or max(abs(v) for v in residual) > 1e-9:
         return None
     kpp, kpi = np.exp(sol.x)
     return float(kpp), float(kpi)

@@ -30,6 +30,7 @@ PAPER = {
     "Iq_max_3M_0p1cm": 2.331,
     "c1": 21.98,
     "d2": 171.4647,
+    "d1_per_Kpp": 1589.6465,
     "Kpp_reduced": core.PAPER_KPP,
     "Kpi_reduced": core.PAPER_KPI,
     "dip_paper_gains_m": 9e-6,
@@ -131,6 +132,9 @@ def design_summary(spec: core.DesignSpec, tau_d: float = 2e-3) -> dict:
         "Iq_max_3M_0p1cm": core.peak_current(pl, d.mu_dr, 0.001, M=3 * pl.M),
         "Iq_max_step": d.Iq_max_step, "step_m": spec.step,
         "c1": d.c1, "d2": d.d2,
+        "d1_per_Kpp": core.regulation_coefficients(pl, d.Kvp, 1.0, 1.0)[2],
+        "d0_per_Kpi": core.regulation_coefficients(pl, d.Kvp, 1.0, 1.0)[3],
+        "Kpp_min_reduced_model": d.mu_dr ** 2 / core.regulation_coefficients(pl, d.Kvp, 1.0, 1.0)[2],
         "Kpp_reduced": d.reduced.Kpp, "Kpi_reduced": d.reduced.Kpi,
         "Kpp_exact": d.exact.Kpp, "Kpi_exact": d.exact.Kpi,
     }
@@ -190,6 +194,7 @@ def _table(s: dict) -> str:
         ("Kvp [A/V]", "Kvp", 1.0), ("mu_v [rad/s]", "mu_v", 1.0), ("mu_dr [rad/s]", "mu_dr", 1.0),
         ("Iq_max, 1 cm, M [A]", "Iq_max_1cm", 1.0), ("Iq_max, 0.1 cm, 3M [A]", "Iq_max_3M_0p1cm", 1.0),
         ("c1 = b Kx [V/(N s^2)]", "c1", 1.0), ("d2 [1/s]", "d2", 1.0),
+        ("d1/Kpp = d0/Kpi = Kvp Kt b Kx [1/s^2]", "d1_per_Kpp", 1.0),
         ("Kpp reduced", "Kpp_reduced", 1.0), ("Kpi reduced [1/s]", "Kpi_reduced", 1.0),
         ("Kpp exact", "Kpp_exact", 1.0), ("Kpi exact [1/s]", "Kpi_exact", 1.0),
         ("dip reduced model, reduced gains [um]", "dip_reduced_model_m", 1e6),
@@ -220,7 +225,8 @@ def _table(s: dict) -> str:
         lines.append(f"  {pt:18s} PM {_fmt(m['phase_margin_deg'], 'deg'):>10s}  GM {_fmt(m['gain_margin_db'], 'dB'):>9s}"
                      + (f"   | sampled at Ts: PM {_fmt(md['phase_margin_deg'], 'deg'):>10s}  "
                         f"GM {_fmt(md['gain_margin_db'], 'dB'):>9s}" if md else ""))
-    lines.append("  where: " + "; ".join(f"{pt}: {m['description']}" for pt, m in s["margins"].items()))
+    lines.append("  where the loop is broken:")
+    lines.extend(f"    {pt:18s} {m['description']}" for pt, m in s["margins"].items())
     for key, title in (("w_limit", "full loop (controller + observer + plant), continuous"),
                        ("w_limit_dob_only", "observer loop alone, continuous"),
                        ("w_limit_discrete", "full loop, sampled at Ts (ZOH plant, Tustin filters)"),
