@@ -67,3 +67,11 @@ def test_plot_writes_png(tmp_path, capsys):
     path = tmp_path / "fig6.png"
     assert cli.main(["design", "--plot", str(path)]) == 0
     assert path.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+def test_robust_analysis_with_published_gains(capsys):
+    assert cli.main(["design", "--json", "--gains", "paper"]) == 0
+    s = json.loads(capsys.readouterr().out)
+    assert s["robust_gains"] == "paper"
+    assert s["phase_margin_deg"] == pytest.approx(48.7, abs=1.0)
+    assert s["w_limit"]["2"]["1"] > 0.5

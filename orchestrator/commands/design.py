@@ -70,6 +70,8 @@ def register(subparsers) -> None:
     for opt, (_, text) in {**_SPEC_OPTIONS, **_PLANT_OPTIONS}.items():
         p.add_argument(opt, type=float, default=None, help=text)
     p.add_argument("--tau-d", type=float, default=2e-3, help="dead time [s] for the margins (2e-3)")
+    p.add_argument("--gains", choices=GAIN_SETS, default="reduced",
+                   help="PI gains of the robust analysis: reduced (default), exact, or paper (eq. 31)")
     p.add_argument("--json", action="store_true", help="print one JSON object instead of the table")
     p.add_argument("--plot", metavar="PNG", default=None, help="also draw the Fig. 6 stability limits to PNG")
     p.set_defaults(execute=_execute)
@@ -92,14 +94,30 @@ def tustin_error(filt: core.Filter, f_max: float, n: int = 2000) -> float:
     return float(np.max(np.abs(filt.discrete_response(f) - hc) / np.abs(hc)))
 
 
-def loop_model(d: core.Design, tau_d: float, discrete: bool = False) -> robust.LoopModel:
-    """The robust-analysis loop of design ``d`` at nominal mass (reduced-method PI gains, the paper's method).
+#: PI gains the robust analysis can use.
+GAIN_SETS = ("reduced", "exact", "paper")
+
+
+def pi_gains(d: core.Design, gains: str) -> tuple[float, float]:
+    """``(Kpp, Kpi)`` of design ``d``: ``reduced`` (the paper's method), ``exact`` or ``paper`` (eq. 31)."""
+    if gains == "reduced":
+        return d.reduced.Kpp, d.reduced.Kpi
+    if gains == "exact":
+        return d.exact.Kpp, d.exact.Kpi
+    if gains == "paper":
+        return core.PAPER_KPP, core.PAPER_KPI
+    raise core.DesignError(f"unknown gain set {gains!r}: expected one of {', '.join(GAIN_SETS)}")
+
+
+def loop_model(d: core.Design, tau_d: float, discrete: bool = False, gains: str = "reduced") -> robust.LoopModel:
+    """The robust-analysis loop of design ``d`` at nominal mass, with the PI gains named by ``gains``.
 
     ``discrete=True`` gives the sampled-data loop at the design's ``Ts``.
     """
     pl = d.spec.plant
-    return robust.LoopModel(nominal=pl, M=pl.M, D=pl.D, tau_d=tau_d, Kvp=d.Kvp, Kpp=d.reduced.Kpp,
-                            Kpi=d.reduced.Kpi, tau=d.spec.tau, Ts=d.spec.Ts if discrete else None)
+    kpp, kpi = pi_gains(d, gains)
+    return robust.LoopModel(nominal=pl, M=pl.M, D=pl.D, tau_d=tau_d, Kvp=d.Kvp, Kpp=kpp, Kpi=kpi,
+                            tau=d.spec.tau, Ts=d.spec.Ts if discrete else None)
 
 
 def _margins_json(model: robust.LoopModel, w: float) -> dict:
@@ -112,8 +130,10 @@ def _margins_json(model: robust.LoopModel, w: float) -> dict:
     return out
 
 
-def design_summary(spec: core.DesignSpec, tau_d: float = 2e-3) -> dict:
+def design_summary(spec: core.DesignSpec, tau_d: float = 2e-3, gains: str = "reduced") -> dict:
     """Every number ``lpmsm design`` reports, in SI units (JSON-ready; inf becomes None).
+
+    ``tau_d`` [s] is the dead time of the margins; ``gains`` the PI gains of the robust analysis.
 
     Raises
     ------
@@ -122,7 +142,7 @@ def design_summary(spec: core.DesignSpec, tau_d: float = 2e-3) -> dict:
     """
     d = core.design(spec)
     pl = spec.plant
-    model = loop_model(d, tau_d)
+    model = loop_model(d, tau_d, gains=gains)
     marg = _margins_json(model, spec.w)
     head = marg[HEADLINE_POINT]
     whole_samples = all(abs(t / spec.Ts - round(t / spec.Ts)) < 1e-9 for t in (tau_d, 1e-3, 2e-3, 3e-3, 4e-3))
@@ -150,13 +170,14 @@ def design_summary(spec: core.DesignSpec, tau_d: float = 2e-3) -> dict:
     out.update({
         "phase_margin_deg": head["phase_margin_deg"], "gain_margin_db": head["gain_margin_db"],
         "margin_point": HEADLINE_POINT, "margin_tau_d_s": tau_d, "margin_w": spec.w,
+        "robust_gains": gains,
         "margins": marg,
         "w_limit": robust.w_limit_table(model, loop="full"),
         "w_limit_dob_only": robust.w_limit_table(model, loop="dob"),
     })
     out["paper_readings"] = readings.paper_readings(spec, d)
     if whole_samples:  # the sampled-data loop needs the dead times in whole samples
-        discrete = loop_model(d, tau_d, discrete=True)
+        discrete = loop_model(d, tau_d, discrete=True, gains=gains)
         out["margins_discrete"] = _margins_json(discrete, spec.w)
         out["w_limit_discrete"] = robust.w_limit_table(discrete, loop="full")
         out["w_limit_discrete_dob_only"] = robust.w_limit_table(discrete, loop="dob")
@@ -218,8 +239,8 @@ def _table(s: dict) -> str:
         else:
             lines.append(f"{label:44s} {ref * scale:12.6g} {comp:>12s} {100 * (val / ref - 1):+10.2f}%")
     lines.append("")
-    lines.append("margins at M = M_nominal, tau_d = %g ms, w = %g (exact dead time, continuous time):"
-                 % (1e3 * s["margin_tau_d_s"], s["margin_w"]))
+    lines.append("margins at M = M_nominal, tau_d = %g ms, w = %g, %s PI gains (exact dead time, continuous "
+                 "time):" % (1e3 * s["margin_tau_d_s"], s["margin_w"], s["robust_gains"]))
     for pt, m in s["margins"].items():
         md = s.get("margins_discrete", {}).get(pt)
         lines.append(f"  {pt:18s} PM {_fmt(m['phase_margin_deg'], 'deg'):>10s}  GM {_fmt(m['gain_margin_db'], 'dB'):>9s}"
@@ -265,7 +286,7 @@ def _fmt(value, unit: str) -> str:
     return "inf" if value is None else f"{value:.2f} {unit}"
 
 
-def plot_w_limit(spec: core.DesignSpec, path: str, mass_points: int = 21) -> None:
+def plot_w_limit(spec: core.DesignSpec, path: str, mass_points: int = 21, gains: str = "reduced") -> None:
     """Draw Fig. 6: stability limit of w versus M/M_nominal for tau_d = 0..4 ms, saved as PNG."""
     import matplotlib
     matplotlib.use("Agg")
@@ -277,7 +298,7 @@ def plot_w_limit(spec: core.DesignSpec, path: str, mass_points: int = 21) -> Non
     for k, td in enumerate((0, 1, 2, 3, 4)):
         color = f"C{k}"
         for loop, style in (("full", "-"), ("dob", "--")):
-            model = loop_model(d, td * 1e-3)
+            model = loop_model(d, td * 1e-3, gains=gains)
             lim = [robust.w_limit(replace(model, M=r * spec.plant.M), loop) for r in ratios]
             lim = [min(v, 10.0) for v in lim]  # unbounded -> off the top of the axes
             ax.plot(ratios, lim, style, color=color,
@@ -299,9 +320,9 @@ def plot_w_limit(spec: core.DesignSpec, path: str, mass_points: int = 21) -> Non
 def _execute(args: argparse.Namespace) -> int:
     try:
         spec = spec_from_args(args)
-        summary = design_summary(spec, tau_d=args.tau_d)
+        summary = design_summary(spec, tau_d=args.tau_d, gains=args.gains)
         if args.plot:
-            plot_w_limit(spec, args.plot)
+            plot_w_limit(spec, args.plot, gains=args.gains)
     except core.DesignError as exc:
         print(f"lpmsm: error: {exc}", file=sys.stderr)
         return 1
