@@ -39,6 +39,16 @@ def _crossing(t: np.ndarray, y: np.ndarray, level: float, rising: bool) -> float
     return float(t[i - 1] + (t[i] - t[i - 1]) * (level - y0) / (y1 - y0))
 
 
+def _step_response(t, y, target, start, stop):
+    """Window, initial value y0 = y(start) and final value (``target`` or last sample); y0 NaN if undefined."""
+    t, y = _window(t, y, start, stop)
+    if t.size < 2:
+        return t, y, math.nan, math.nan
+    y0 = float(y[0])
+    yf = float(y[-1]) if target is None else target
+    return (t, y, y0, yf) if yf != y0 else (t, y, math.nan, math.nan)
+
+
 def tracking_error_2norm(t, e, *, start: float = 0.0, stop: float | None = None) -> float:
     """:math:`\\|e\\|_2 = (\\int e(t)^2\\,dt)^{1/2}` over the window, trapezoidal rule; unit [e]*s^0.5."""
     t, e = _window(t, e, start, stop)
@@ -53,25 +63,16 @@ def rise_time_90(t, y, *, target: float | None = None, start: float = 0.0, stop:
 
     :math:`y_0 = y(start)`, :math:`y_\\infty` = ``target`` or the last sample.
     """
-    t, y = _window(t, y, start, stop)
-    if t.size < 2:
+    t, y, y0, yf = _step_response(t, y, target, start, stop)
+    if math.isnan(y0):
         return math.nan
-    y0 = float(y[0])
-    yf = float(y[-1]) if target is None else target
-    if yf == y0:
-        return math.nan
-    rising = yf > y0
-    return _crossing(t, y, y0 + 0.9 * (yf - y0), rising) - float(t[0])
+    return _crossing(t, y, y0 + 0.9 * (yf - y0), yf > y0) - float(t[0])
 
 
 def overshoot(t, y, *, target: float | None = None, start: float = 0.0, stop: float | None = None) -> float:
     """Largest excursion beyond the target, relative to the step size: :math:`\\max(0, (y_{peak} - y_\\infty)/(y_\\infty - y_0))` [1]."""
-    t, y = _window(t, y, start, stop)
-    if t.size < 2:
-        return math.nan
-    y0 = float(y[0])
-    yf = float(y[-1]) if target is None else target
-    if yf == y0:
+    t, y, y0, yf = _step_response(t, y, target, start, stop)
+    if math.isnan(y0):
         return math.nan
     beyond = (y - yf) / (yf - y0)
     return float(max(0.0, beyond.max()))

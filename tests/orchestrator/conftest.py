@@ -15,6 +15,7 @@ import pytest
 HERE = Path(__file__).resolve().parent
 PROBES = HERE / "probes"
 C_PLANT = HERE / "c_plant"
+C_FMI3 = HERE / "c_fmi3"
 REPO = HERE.parents[1]
 SCENARIOS = REPO / "scenarios"
 
@@ -34,25 +35,35 @@ def build_probe(module: str, out: Path) -> Path:
     return out / f"{fmus[module]}.fmu"
 
 
-def build_c_plant(out: Path) -> Path:
-    """Compile ``c_plant/c_mass_damper.c`` against fmpy's FMI 2.0 headers and zip it as CMassDamper.fmu."""
+def build_c_fmu(source_dir: Path, sources: list[str], identifier: str, out: Path, *, fmi3: bool = False) -> Path:
+    """Compile C ``sources`` against the FMI headers fmpy ships (fmpy/c-code) and zip ``identifier.fmu``."""
     import fmpy
 
     headers = Path(fmpy.__file__).parent / "c-code"
-    assert (headers / "fmi2Functions.h").is_file(), "fmpy ships the FMI 2.0 headers in fmpy/c-code"
-    work = out / "c_build"
-    binaries = work / "binaries" / fmpy.platform
+    assert (headers / "fmi2Functions.h").is_file() and (headers / "fmi3Functions.h").is_file()
+    platform = fmpy.platform_tuple if fmi3 else fmpy.platform  # x86_64-linux (FMI 3) / linux64 (FMI 2)
+    binaries = out / f"{identifier}_build" / "binaries" / platform
     binaries.mkdir(parents=True, exist_ok=True)
-    library = binaries / f"CMassDamper{fmpy.sharedLibraryExtension}"
+    library = binaries / f"{identifier}{fmpy.sharedLibraryExtension}"
     proc = subprocess.run(["gcc", "-shared", "-fPIC", "-O2", "-Wall", "-Werror", f"-I{headers}",
-                           str(C_PLANT / "c_mass_damper.c"), "-o", str(library), "-lm"],
+                           *(str(source_dir / s) for s in sources), "-o", str(library), "-lm"],
                           capture_output=True, text=True)
     assert proc.returncode == 0, proc.stderr
-    fmu = out / "CMassDamper.fmu"
+    fmu = out / f"{identifier}.fmu"
     with zipfile.ZipFile(fmu, "w") as zf:
-        zf.write(C_PLANT / "modelDescription.xml", "modelDescription.xml")
-        zf.write(library, f"binaries/{fmpy.platform}/{library.name}")
+        zf.write(source_dir / "modelDescription.xml", "modelDescription.xml")
+        zf.write(library, f"binaries/{platform}/{library.name}")
     return fmu
+
+
+def build_c_plant(out: Path) -> Path:
+    """CMassDamper.fmu (FMI 2.0) from ``c_plant/``."""
+    return build_c_fmu(C_PLANT, ["c_mass_damper.c"], "CMassDamper", out)
+
+
+def build_c_fmi3(out: Path) -> Path:
+    """CGain3.fmu (FMI 3.0) from ``c_fmi3/``."""
+    return build_c_fmu(C_FMI3, ["c_gain3.c", "c_gain3_unused.c"], "CGain3", out, fmi3=True)
 
 
 @pytest.fixture(scope="session")
@@ -78,6 +89,14 @@ def c_plant_fmu(tmp_path_factory) -> Path:
     if shutil.which("gcc") is None:
         pytest.skip("gcc is not installed: cannot compile the C test FMU")
     return build_c_plant(tmp_path_factory.mktemp("c_fmu"))
+
+
+@pytest.fixture(scope="session")
+def c_fmi3_fmu(tmp_path_factory) -> Path:
+    """CGain3.fmu, an FMI 3.0 co-simulation FMU compiled with gcc."""
+    if shutil.which("gcc") is None:
+        pytest.skip("gcc is not installed: cannot compile the C test FMU")
+    return build_c_fmi3(tmp_path_factory.mktemp("c_fmi3"))
 
 
 def write_scenario(path: Path, text: str) -> Path:

@@ -25,6 +25,12 @@ def c_scenarios(tmp_path, c_plant_fmu):
     return tmp_path
 
 
+def test_c_plant_is_a_valid_fmu(c_plant_fmu):
+    from fmpy.validation import validate_fmu
+
+    assert validate_fmu(str(c_plant_fmu)) == []
+
+
 def test_fig3a_with_a_c_plant(c_scenarios, fmu_dir, tmp_path):
     run = run_scenario(c_scenarios / "fig3a-nominal-step.yaml", tmp_path / "c", fmu_dir=fmu_dir)
     meta = load_result(run.out_dir).metadata
