@@ -182,3 +182,12 @@ def test_discrete_w_limit_matches_time_simulation(model, ratio, tau_d):
 def test_discrete_needs_whole_samples_of_dead_time(model):
     with pytest.raises(core.DesignError, match="whole number of samples"):
         robust.w_limit(replace(model, tau_d=1.5e-3, Ts=1e-3))
+
+
+def test_first_order_pade_overstates_the_limit(model):
+    """Eq. (35)'s Pade lags 2 atan(omega tau_d / 2) < omega tau_d: every limit with dead time comes out higher."""
+    for td in (1e-3, 2e-3, 4e-3):
+        exact = replace(model, tau_d=td)
+        assert robust.w_limit(replace(exact, delay="pade1")) > robust.w_limit(exact)
+    same = replace(model, tau_d=0.0, M=2 * model.nominal.M)
+    assert robust.w_limit(replace(same, delay="pade1")) == pytest.approx(robust.w_limit(same), rel=1e-9)

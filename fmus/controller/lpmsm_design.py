@@ -325,7 +325,30 @@ class PiDesign:
 
 @dataclass(frozen=True, slots=True, kw_only=True)
 class Design:
-    """Result of :func:`design`: every controller parameter of Section III."""
+    """Result of :func:`design`: every controller parameter of Section III.
+
+    Attributes
+    ----------
+    spec : DesignSpec
+        The specification designed for.
+    mu_v : float
+        Velocity-loop pole in rad/s (``velocity_ratio / t_rc``).
+    Kvp : float
+        Velocity P gain in A/V (eq. 5).
+    mu_dr : float
+        Repeated pole of the reference model in rad/s (eq. 10).
+    c1, d2 : float
+        ``b Kx`` [V/(N s^2)] and ``a + Kvp Kt b Kx Kv`` [1/s] of eq. (16)-(18).
+    G_dr, G_fc : Filter
+        Reference model (eq. 7) and feedforward (eq. 11), continuous and Tustin at ``Ts``.
+    Iq_max_step : float
+        Peak current in A for a ``spec.step`` command at the nominal mass (eq. 13).
+    reduced, exact : PiDesign
+        Position PI gains by the reduced-model method and on the full model.
+    paper_gains : RegulationResponse or None
+        Full-loop load response with the published gains of eq. (31) (None if
+        they do not stabilize the loop of an overridden plant).
+    """
 
     spec: DesignSpec
     mu_v: float
@@ -445,8 +468,8 @@ def _step_features(gain: float, den: list[float], fraction: float) -> Regulation
     lo = t_m if j == 0 and g[0] <= 0 else ga[j]
     t_r = _root(lambda t: h(t)[0] - target, lo, ga[j + 1], "restore time")
     over = max(0.0, float(-(h(ga[j:]).min())) * abs(gain))
-    return RegulationResponse(dip=abs(gain * h_m), dip_time=float(t_m), restore_time=float(t_r),
-                              fraction=fraction, overshoot=over)
+    return RegulationResponse(dip=float(abs(gain * h_m)), dip_time=float(t_m), restore_time=float(t_r),
+                              fraction=fraction, overshoot=float(over))
 
 
 def regulation_response(plant: PlantEstimate, Kvp: float, Kpp: float, Kpi: float,

@@ -79,6 +79,10 @@ class LoopModel:
     Ts : float or None
         ``None`` for the continuous analysis; the sample period in s for the
         discrete one (``tau_d`` must then be a whole number of samples).
+    delay : str
+        Continuous dead-time model: ``'exact'`` (``exp(-s tau_d)``, the
+        default) or ``'pade1'``, the first-order Pade of eq. (35),
+        ``(1 - tau_d s/2)/(1 + tau_d s/2)``, to compare with the paper.
     """
 
     nominal: PlantEstimate
@@ -91,6 +95,7 @@ class LoopModel:
     tau: float = 1e-3
     use_gsc: bool = True
     Ts: float | None = None
+    delay: str = "exact"
 
     def frequency_grid(self) -> np.ndarray:
         """Log grid of angular frequencies [rad/s] for the searches (up to Nyquist if discrete)."""
@@ -111,7 +116,13 @@ class LoopModel:
         n = self.nominal
         s = 1j * omega
         F = 1.0 / (1.0 + self.tau * s)
-        P = n.Kt * np.exp(-s * self.tau_d) / (self.M * s + self.D)
+        if self.delay == "exact":
+            dead = np.exp(-s * self.tau_d)
+        elif self.delay == "pade1":
+            dead = (1 - 0.5 * self.tau_d * s) / (1 + 0.5 * self.tau_d * s)  # eq. (35)
+        else:
+            raise DesignError(f"unknown delay model {self.delay!r}: expected 'exact' or 'pade1'")
+        P = n.Kt * dead / (self.M * s + self.D)
         kv = self.Kvp * n.Kx * n.Kv
         return {
             "CP": self.Kvp * n.Kx * (n.Kv + (self.Kpp + self.Kpi / s) / s) * P,

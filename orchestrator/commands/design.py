@@ -175,6 +175,9 @@ def design_summary(spec: core.DesignSpec, tau_d: float = 2e-3, gains: str = "red
         "w_limit": robust.w_limit_table(model, loop="full"),
         "w_limit_dob_only": robust.w_limit_table(model, loop="dob"),
     })
+    pade = replace(model, delay="pade1")
+    out["margins_pade1"] = _margins_json(pade, spec.w)
+    out["w_limit_pade1"] = robust.w_limit_table(pade, loop="full")
     out["paper_readings"] = readings.paper_readings(spec, d)
     if whole_samples:  # the sampled-data loop needs the dead times in whole samples
         discrete = loop_model(d, tau_d, discrete=True, gains=gains)
@@ -243,13 +246,16 @@ def _table(s: dict) -> str:
                  "time):" % (1e3 * s["margin_tau_d_s"], s["margin_w"], s["robust_gains"]))
     for pt, m in s["margins"].items():
         md = s.get("margins_discrete", {}).get(pt)
+        mp = s["margins_pade1"][pt]
         lines.append(f"  {pt:18s} PM {_fmt(m['phase_margin_deg'], 'deg'):>10s}  GM {_fmt(m['gain_margin_db'], 'dB'):>9s}"
                      + (f"   | sampled at Ts: PM {_fmt(md['phase_margin_deg'], 'deg'):>10s}  "
-                        f"GM {_fmt(md['gain_margin_db'], 'dB'):>9s}" if md else ""))
+                        f"GM {_fmt(md['gain_margin_db'], 'dB'):>9s}" if md else "")
+                     + f"   | Pade-1 delay: PM {_fmt(mp['phase_margin_deg'], 'deg'):>10s}")
     lines.append("  where the loop is broken:")
     lines.extend(f"    {pt:18s} {m['description']}" for pt, m in s["margins"].items())
     for key, title in (("w_limit", "full loop (controller + observer + plant), continuous"),
                        ("w_limit_dob_only", "observer loop alone, continuous"),
+                       ("w_limit_pade1", "full loop, continuous, first-order Pade delay of eq. 35"),
                        ("w_limit_discrete", "full loop, sampled at Ts (ZOH plant, Tustin filters)"),
                        ("w_limit_discrete_dob_only", "observer loop alone, sampled at Ts")):
         if key not in s:
