@@ -47,6 +47,8 @@ _PARAMETERS = (
     ("i_max", Real, "current limit on the total command iq_ref [A] (inverter peak 7.5 A)", _TUNABLE),
     ("hold_correction", Boolean, "identifier: correct the trapezoidal integral of the command for the plant's "
      "zero-order hold, y -= Kt*Ts/2*iq_ref", _FIXED),
+    ("gsc_delay", Integer, "known dead time of the drive [samples], included in G_sc = z^-n/(1+tau s) "
+     "wherever G_sc acts (0 = none)", _FIXED),
 )
 _CASTS = {Real: float, Integer: int, Boolean: bool}
 #: Current values of every parameter, compared each step with those last applied to notice a parameter

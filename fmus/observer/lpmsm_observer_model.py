@@ -42,6 +42,16 @@ Where ``G_sc`` acts (``gsc_placement``; Fig. 2 of the paper is missing)
 
 ``use_gsc = False`` means ``G_sc = 1`` everywhere.
 
+Dead time in ``G_sc`` (``gsc_delay``)
+-------------------------------------
+The paper adds the transfer function of any known dead time of the drive to
+``G_sc`` (Section III).  ``gsc_delay = n`` samples makes
+``G_sc(z) = z^-n Tustin{1/(1+tau s)}`` wherever ``G_sc`` acts, so the
+observer compares the velocity with the command the plant actually received
+``n`` samples ago; the hold correction below uses that delayed command too.
+With ``n > 0`` the ``G_sc`` branch has no direct feedthrough, so the
+same-sample equation loses that term (``g_0 = 0``).
+
 Identifier (eq. 39-41)
 ----------------------
 Integrated form of eq. (38).  Like the filters, the identifier takes the
@@ -85,7 +95,7 @@ IDENTIFY_MASS_AND_DAMPING = 2
 
 #: Parameters that shape the filters or the identifier's structure; fixed after initialization.
 FIXED_PARAMETERS = ("M", "D", "Kt", "tau", "Ts", "use_gsc", "gsc_placement", "identify", "p0_M", "p0_D", "lam",
-                    "hold_correction")
+                    "hold_correction", "gsc_delay")
 
 
 @dataclass(frozen=True, slots=True, kw_only=True)
@@ -126,6 +136,9 @@ class ObserverParams:
     hold_correction : bool
         Correct the identifier's integral for the zero-order hold of the
         command by the plant (see the module notes).
+    gsc_delay : int
+        Known dead time of the drive in samples, included in ``G_sc`` (0: none;
+        ignored when ``use_gsc`` is False, since then ``G_sc = 1``).
 
     Raises
     ------
@@ -148,6 +161,7 @@ class ObserverParams:
     excitation: float = 1e-3
     i_max: float = 7.5
     hold_correction: bool = True
+    gsc_delay: int = 0
 
     def __post_init__(self) -> None:
         problems: list[str] = []
@@ -173,6 +187,8 @@ class ObserverParams:
             problems.append(f"gsc_placement={self.gsc_placement!r} must be 0 (command branch) or 1 (identifier only)")
         if self.identify not in (IDENTIFY_OFF, IDENTIFY_MASS, IDENTIFY_MASS_AND_DAMPING):
             problems.append(f"identify={self.identify!r} must be 0 (off), 1 (mass) or 2 (mass and damping)")
+        if not (isinstance(self.gsc_delay, int) and not isinstance(self.gsc_delay, bool) and self.gsc_delay >= 0):
+            problems.append(f"gsc_delay={self.gsc_delay!r} must be a whole number of samples >= 0")
         if problems:
             raise ValueError("invalid observer parameters: " + "; ".join(problems))
 
@@ -208,7 +224,7 @@ class DisturbanceObserver:
     """
 
     __slots__ = ("params", "_c0", "_ca1", "_h0", "_h1", "_sG", "_sGi", "_sH", "_sW",
-                 "_gsc_comp", "_gsc_id", "_first", "_x0", "_e_prev", "_sum", "_dM", "_dD", "_p11", "_p12", "_p22")
+                 "_gsc_comp", "_gsc_id", "_hist", "_hpos", "_first", "_x0", "_e_prev", "_sum", "_dM", "_dD", "_p11", "_p12", "_p22")
 
     def __init__(self, params: ObserverParams) -> None:
         self.params = params
@@ -220,6 +236,8 @@ class DisturbanceObserver:
         self._sGi = 0.0  # G_sc state, identifier branch (placement 1)
         self._sH = 0.0   # inverse-model state
         self._sW = 0.0   # w(s) state
+        self._hist = [0.0] * (params.gsc_delay if params.use_gsc else 0)  # last gsc_delay commands, oldest at _hpos
+        self._hpos = 0
         self._first = True
         self._x0 = self._e_prev = self._sum = 0.0
         self._dM = 0.0
@@ -268,8 +286,10 @@ class DisturbanceObserver:
         p = self.params
         c0 = self._c0
         hv = self._h0 * v + self._sH              # (M s + D)/(Kt (1+tau s)) v
+        hist = self._hist
+        delayed = hist[self._hpos] if hist else 0.0   # iq_ref of gsc_delay samples ago
         if self._gsc_comp:
-            g0, sG = c0, self._sG
+            g0, sG = (0.0, c0 * delayed + self._sG) if hist else (c0, self._sG)
         else:
             g0, sG = 1.0, 0.0
         wf0 = p.w * c0
@@ -282,19 +302,23 @@ class DisturbanceObserver:
             iq_ref = i_max if iq_ref > 0.0 else -i_max
             eps = g0 * iq_ref + sG - hv
             comp = wf0 * eps + sW
+        applied = delayed if hist else iq_ref      # the command G_sc sees
         if self._gsc_id:
-            eps_id = c0 * iq_ref + self._sGi - hv
+            eps_id = c0 * applied + self._sGi - hv
         else:
             eps_id = eps
         dM, dD = self._dM, self._dD
         if p.identify != IDENTIFY_OFF:
-            dM, dD = self._identify(eps_id, iq_ref, v, x, commit)
+            dM, dD = self._identify(eps_id, applied, v, x, commit)
         if commit:
             ca1 = self._ca1
             if self._gsc_comp:
-                self._sG = c0 * iq_ref - ca1 * (g0 * iq_ref + sG)
+                self._sG = c0 * applied - ca1 * (g0 * iq_ref + sG)
             if self._gsc_id:
-                self._sGi = c0 * iq_ref - ca1 * eps_id - ca1 * hv
+                self._sGi = c0 * applied - ca1 * eps_id - ca1 * hv
+            if hist:
+                hist[self._hpos] = iq_ref
+                self._hpos = (self._hpos + 1) % len(hist)
             self._sH = self._h1 * v - ca1 * hv
             self._sW = wf0 * eps - ca1 * comp
         return iq_ref, comp, eps, eps_id, dM, dD

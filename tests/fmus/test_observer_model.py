@@ -47,3 +47,39 @@ def test_only_tunable_parameters_can_be_retuned():
     assert o.params.w == 0.2
     with pytest.raises(ValueError, match="parameter identify is fixed after initialization"):
         o.retune(o.params.changes(identify=2))
+
+
+def _identify_through_dead_time(n_plant: int, gsc_delay: int, M_true: float = 4.55 + 11.08) -> float:
+    """dM_hat after a 1 mm position move of a plant (exact ZOH) whose command arrives n_plant samples late."""
+    from scipy.linalg import expm
+
+    p = ObserverParams(w=0.5, identify=1, gsc_placement=1, gsc_delay=gsc_delay)
+    Ts, Kt, D = p.Ts, p.Kt, p.D
+    aug = np.zeros((3, 3))
+    aug[0, 1], aug[1, 1], aug[1, 2] = 1.0, -D / M_true, Kt / M_true
+    phi = expm(aug * Ts)
+    o = DisturbanceObserver(p)
+    x = v = 0.0
+    pipe = [0.0] * n_plant
+    for k in range(300):
+        iq_c = 2.0 * (100.0 * (1e-3 - x)) - 40.0 * v      # a plain PD position loop, volts -> A
+        iq_ref, *_, dM, _ = o.step(iq_c, v, x)
+        pipe.append(iq_ref)
+        iq = pipe.pop(0)
+        x, v = phi[0, 0] * x + phi[0, 1] * v + phi[0, 2] * iq, phi[1, 1] * v + phi[1, 2] * iq
+    return dM
+
+
+def test_a_known_dead_time_in_gsc_keeps_the_identification_exact():
+    # The experiment of the paper: dM = 11.08 kg with the drive's 2 ms (2-sample) dead time.  The
+    # integrated observer equation is exact to O(Ts^2) (trapezoidal integral of v), hence 1e-3.
+    assert _identify_through_dead_time(0, 0) == pytest.approx(11.08, rel=1e-3)
+    modelled = _identify_through_dead_time(2, 2)
+    assert modelled == pytest.approx(11.08, rel=1e-3)
+    unmodelled = _identify_through_dead_time(2, 0)     # the dead time left out of G_sc biases the estimate
+    assert abs(unmodelled - 11.08) > 10.0 * abs(modelled - 11.08)
+
+
+def test_gsc_delay_must_be_a_whole_number_of_samples():
+    with pytest.raises(ValueError, match=r"gsc_delay=-1 must be a whole number of samples >= 0"):
+        ObserverParams(gsc_delay=-1)
