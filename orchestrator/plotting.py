@@ -17,10 +17,10 @@ from orchestrator.results import Result
 __all__ = ["PAPER_LAYOUT", "plot_results"]
 
 PAPER_LAYOUT: tuple[tuple[tuple[str, str, str], ...], ...] = (
-    (("plant.x", "position x", "m"), ("plant.v", "velocity v", "m/s"), ("controller.iq_c", "current command i*_q", "A")),
-    (("observer.eps_d", "estimated disturbance current eps_d", "A"),
-     ("observer.iq_comp", "compensation current dI*_qr", "A"),
-     ("observer.dM_hat", "identified mass dM_hat", "kg")),
+    (("plant.x", "position", "m"), ("plant.v", "velocity", "m/s"), ("controller.iq_c", "current command", "A")),
+    (("observer.eps_d", "estimated disturbance current", "A"),
+     ("observer.iq_comp", "compensation current", "A"),
+     ("observer.dM_hat", "identified mass change", "kg")),
 )
 _REFERENCES = {"plant.x": ("controller.x_cmd", "controller.x_ref")}
 
@@ -68,13 +68,14 @@ def plot_results(results: Sequence[Result], out: Path | str, *, signals: Sequenc
                 ax.set_visible(False)
                 continue
             name, title, unit = col[i]
-            for ref in _REFERENCES.get(name, ()) if not signals else ():
+            for ref, style in zip(_REFERENCES.get(name, ()) if not signals else (), (":", "--")):
                 if ref in first.signals:
-                    ax.plot(first.time, first[ref], "--", lw=0.9, color="0.5", label=f"{ref} ({labels[0]})")
+                    ax.plot(first.time, first[ref], style, lw=0.9, color="0.4", label=f"{ref} ({labels[0]})")
             for res, label in zip(results, labels):
                 if name in res.signals:
                     ax.plot(res.time, res[name], lw=1.2, label=label)
-            ax.set_ylabel(f"{title} [{unit}]" if unit else title)
+            ax.set_title(f"{title}: {name}", fontsize=9)
+            ax.set_ylabel(f"[{unit}]" if unit else name)
             ax.grid(True, lw=0.3)
             ax.legend(fontsize=7, loc="best")
         axes[rows - 1][j].set_xlabel("time [s]")

@@ -218,3 +218,15 @@ def test_shipped_scenarios_parse():
     for path in sorted(SCENARIOS.glob("*.yaml")):
         s = load_scenario(path)
         assert yaml.safe_load(path.read_text()) is not None and s.fmus
+
+
+def test_the_documented_example_parses(tmp_path):
+    from conftest import REPO
+
+    text = (REPO / "docs" / "scenarios.md").read_text()
+    example = text.split("```yaml\n", 1)[1].split("```", 1)[0]
+    data = yaml.safe_load(example)
+    data.pop("include")
+    s = parse_scenario(data, source=tmp_path / "demo.yaml")
+    assert [f.name for f in s.fmus] == ["plant", "controller", "observer"]
+    assert {str(c.dst): c.delay for c in s.connections}["plant.iq_ref"] == Fraction(1, 500)
