@@ -97,6 +97,18 @@ def _sha256(path: Path) -> str:
     return digest.hexdigest()
 
 
+def _fmi_version(path: Path) -> str | None:
+    """The ``fmiVersion`` attribute of the model description, or None if unreadable."""
+    import xml.etree.ElementTree as ET
+    import zipfile
+
+    try:
+        with zipfile.ZipFile(path) as zf:
+            return ET.fromstring(zf.read("modelDescription.xml")).get("fmiVersion")
+    except (OSError, KeyError, zipfile.BadZipFile, ET.ParseError):
+        return None
+
+
 def describe(path: Path | str, *, name: str = "") -> FmuInfo:
     """Read the model description of the FMU file ``path``.
 
@@ -111,6 +123,9 @@ def describe(path: Path | str, *, name: str = "") -> FmuInfo:
     who = f"FMU {name!r}: " if name else ""
     if not path.is_file():
         raise ScenarioError(f"{who}FMU file {path} not found")
+    version = _fmi_version(path)
+    if version is not None and not version.startswith(("2.", "3.")):
+        raise ScenarioError(f"{who}{path} is FMI {version}; the master runs FMI 2.0 and 3.0 co-simulation FMUs")
     try:
         md = read_model_description(str(path), validate=False)
     except Exception as exc:  # fmpy raises plain Exception for bad archives / XML

@@ -166,3 +166,46 @@ def test_interrupt_marks_the_run_incomplete(tmp_path, clock_fmu, echo_fmu, monke
     info = meta(tmp_path / "out")
     assert info["status"] == "incomplete" and info["error"] == "interrupted"
     assert info["ticks_done"] == 1024 and len(rows(tmp_path / "out")) == 1 + 1025
+
+
+# ----------------------------------------------------------------------------- capability flags
+def _variant(src, dst, old, new):
+    """Copy FMU ``src`` to ``dst`` with ``old`` replaced by ``new`` in its modelDescription.xml."""
+    import zipfile
+
+    with zipfile.ZipFile(src) as zin, zipfile.ZipFile(dst, "w") as zout:
+        for item in zin.infolist():
+            data = zin.read(item.filename)
+            if item.filename == "modelDescription.xml":
+                assert old.encode() in data
+                data = data.replace(old.encode(), new.encode())
+            zout.writestr(item, data)
+    return dst
+
+
+@pytest.mark.parametrize("old, new, message", [
+    ('<CoSimulation modelIdentifier="CMassDamper" canHandleVariableCommunicationStepSize="false"/>',
+     '<ModelExchange modelIdentifier="CMassDamper"/>',
+     r"has no co-simulation interface \(Model Exchange only\); the master runs co-simulation FMUs"),
+    ('fmiVersion="2.0"', 'fmiVersion="1.0"', r"is FMI 1\.0; the master runs FMI 2\.0 and 3\.0"),
+    ("<ModelVariables>", "<ModelVariables", r"v\.fmu is not a readable FMU"),
+])
+def test_unsupported_fmu_kinds(tmp_path, c_plant_fmu, old, new, message):
+    from orchestrator.fmu_unit import describe
+
+    with pytest.raises(ScenarioError, match=message):
+        describe(_variant(c_plant_fmu, tmp_path / "v.fmu", old, new))
+
+
+def test_only_once_per_process_refuses_a_second_instance(tmp_path, c_plant_fmu):
+    fmu = _variant(c_plant_fmu, tmp_path / "once.fmu", 'canHandleVariableCommunicationStepSize="false"',
+                   'canHandleVariableCommunicationStepSize="false" canBeInstantiatedOnlyOncePerProcess="true"')
+    path = write_scenario(tmp_path / "twice.yaml", f"""
+        stop_time: 0.01
+        fmus:
+          p1: {{fmu: {fmu}, step: 1 ms}}
+          p2: {{fmu: {fmu}, step: 1 ms}}
+        """)
+    with pytest.raises(ScenarioError, match=r"fmus\.p2\.fmu: once\.fmu can be instantiated only once per process "
+                                            r"\(canBeInstantiatedOnlyOncePerProcess\) and is also used by 'p1'"):
+        run_scenario(path, tmp_path / "out")
