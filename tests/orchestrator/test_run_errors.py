@@ -209,3 +209,12 @@ def test_only_once_per_process_refuses_a_second_instance(tmp_path, c_plant_fmu):
     with pytest.raises(ScenarioError, match=r"fmus\.p2\.fmu: once\.fmu can be instantiated only once per process "
                                             r"\(canBeInstantiatedOnlyOncePerProcess\) and is also used by 'p1'"):
         run_scenario(path, tmp_path / "out")
+
+
+def test_incommensurate_steps_make_a_base_too_fine_to_run(tmp_path, clock_fmu, echo_fmu):
+    path = probe_scenario(tmp_path, clock_fmu, echo_fmu, connections="echo.u: clock.t_end")
+    path.write_text(path.read_text().replace("step: 1 ms}", "step: 1.009 ms}", 1).replace("stop_time: 0.01", "stop_time: 1.009"))
+    path.write_text(path.read_text().replace("step: 1 ms,", "step: 1.013 ms,", 1))
+    with pytest.raises(TimingError, match=r"master: the base step 1e-06 s is too fine to run: the schedule repeats only "
+                                          r"every \d+ ticks \(limit 1000000\)"):
+        run_scenario(path, tmp_path / "out")
