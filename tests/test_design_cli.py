@@ -75,3 +75,12 @@ def test_robust_analysis_with_published_gains(capsys):
     assert s["robust_gains"] == "paper"
     assert s["phase_margin_deg"] == pytest.approx(48.7, abs=1.0)
     assert s["w_limit"]["2"]["1"] > 0.5
+
+
+@pytest.mark.parametrize("argv, stable", [(["--tau-d", "0"], True), (["--w", "0"], True),
+                                          (["--w", "0.99"], False), (["--tau-d", "0.02"], False)])
+def test_margin_point_stability_is_reported(capsys, argv, stable):
+    assert cli.main(["design", "--json", *argv]) == 0
+    s = json.loads(capsys.readouterr().out)
+    assert s["closed_loop_stable"] is stable
+    assert s["closed_loop_stable_discrete"] is stable

@@ -309,7 +309,11 @@ def margins(model: LoopModel, w: float, point: str) -> Margins:
         return loop_gain(model, w, point, x)
 
     g = L(om)
-    lm = np.log(np.abs(g))
+    if np.max(np.abs(g)) <= 1e-12:  # the loop vanishes (observer loop at the exact nominal model)
+        return Margins(point=point, phase_margin_deg=math.inf, gain_crossover_rad_s=math.nan,
+                       gain_margin_db=math.inf, phase_crossover_rad_s=math.nan, lower_gain_margin_db=-math.inf)
+    with np.errstate(divide="ignore"):
+        lm = np.log(np.abs(g))
     pm, wc = math.inf, math.nan
     for i in np.nonzero(np.sign(lm[:-1]) != np.sign(lm[1:]))[0]:
         x = optimize.brentq(lambda t: np.log(np.abs(L(t)))[0], om[i], om[i + 1], xtol=1e-12, rtol=1e-12)
@@ -327,7 +331,10 @@ def margins(model: LoopModel, w: float, point: str) -> Margins:
     if model.Ts is not None and np.real(L(math.pi / model.Ts)[0]) < 0:
         crossings.append(math.pi / model.Ts)  # the discrete response is real at the Nyquist frequency
     for x in crossings:
-        db = -20.0 * math.log10(abs(L(x)[0]))
+        magnitude = abs(L(x)[0])
+        if magnitude == 0.0:
+            continue
+        db = -20.0 * math.log10(magnitude)
         if 0 < db < gm:
             gm, wp = db, float(x)
         elif db <= 0 and db > lower:

@@ -172,6 +172,7 @@ def design_summary(spec: core.DesignSpec, tau_d: float = 2e-3, gains: str = "red
         "margin_point": HEADLINE_POINT, "margin_tau_d_s": tau_d, "margin_w": spec.w,
         "robust_gains": gains,
         "margins": marg,
+        "closed_loop_stable": spec.w < robust.w_limit(model, loop="full"),
         "w_limit": robust.w_limit_table(model, loop="full"),
         "w_limit_dob_only": robust.w_limit_table(model, loop="dob"),
     })
@@ -182,6 +183,7 @@ def design_summary(spec: core.DesignSpec, tau_d: float = 2e-3, gains: str = "red
     if whole_samples:  # the sampled-data loop needs the dead times in whole samples
         discrete = loop_model(d, tau_d, discrete=True, gains=gains)
         out["margins_discrete"] = _margins_json(discrete, spec.w)
+        out["closed_loop_stable_discrete"] = spec.w < robust.w_limit(discrete, loop="full")
         out["w_limit_discrete"] = robust.w_limit_table(discrete, loop="full")
         out["w_limit_discrete_dob_only"] = robust.w_limit_table(discrete, loop="dob")
     out.update({
@@ -251,6 +253,10 @@ def _table(s: dict) -> str:
                      + (f"   | sampled at Ts: PM {_fmt(md['phase_margin_deg'], 'deg'):>10s}  "
                         f"GM {_fmt(md['gain_margin_db'], 'dB'):>9s}" if md else "")
                      + f"   | Pade-1 delay: PM {_fmt(mp['phase_margin_deg'], 'deg'):>10s}")
+    for key, label in (("closed_loop_stable", "continuous"), ("closed_loop_stable_discrete", "sampled")):
+        if key in s and not s[key]:
+            lines.append(f"  note: the {label} closed loop is UNSTABLE here (w above its stability limit): "
+                         "its margins describe an unstable loop")
     lines.append("  where the loop is broken:")
     lines.extend(f"    {pt:18s} {m['description']}" for pt, m in s["margins"].items())
     for key, title in (("w_limit", "full loop (controller + observer + plant), continuous"),
