@@ -204,7 +204,8 @@ class MasterSpec:
 class Scenario:
     """A whole run, as read from a scenario file (after includes and overrides).
 
-    ``resolved`` is the merged mapping the scenario was built from, for the results directory.
+    ``resolved`` is the merged mapping the scenario was built from, for the results directory;
+    ``overridden`` names the start values (``fmu.var``) set by command-line overrides.
     """
 
     name: str
@@ -219,6 +220,7 @@ class Scenario:
     record: RecordSpec = RecordSpec()
     metrics: tuple[MetricSpec, ...] = ()
     resolved: dict | None = None
+    overridden: tuple[str, ...] = ()
 
     def fmu(self, name: str) -> FmuSpec:
         """The FMU instance called ``name``."""

@@ -198,7 +198,7 @@ def load_scenario(path: Path | str, overrides: Iterable[str] = ()) -> Scenario:
     data, origins = _load_merged(path)
     problems = _Problems(origins, str(path))
     data = apply_overrides(data, overrides, problems)
-    return _build(data, path, problems)
+    return _build(data, path, problems, _overridden(overrides))
 
 
 def parse_scenario(data: dict, *, source: Path | None = None, overrides: Iterable[str] = ()) -> Scenario:
@@ -208,7 +208,11 @@ def parse_scenario(data: dict, *, source: Path | None = None, overrides: Iterabl
     if not isinstance(data, dict):
         raise ScenarioError(f"{where}: (top level): expected a mapping of scenario keys")
     data = apply_overrides(data, overrides, problems)
-    return _build(data, where, problems)
+    return _build(data, where, problems, _overridden(overrides))
+
+
+def _overridden(overrides: Iterable[str]) -> tuple[str, ...]:
+    return tuple(item.partition("=")[0].strip() for item in overrides)
 
 
 # --------------------------------------------------------------------------- building
@@ -273,7 +277,7 @@ def _scalar(value: Any, path: _Path, problems: _Problems) -> object:
     return None
 
 
-def _build(data: dict, source: Path, problems: _Problems) -> Scenario:
+def _build(data: dict, source: Path, problems: _Problems, overridden: tuple[str, ...] = ()) -> Scenario:
     _keys(data, (), TOP_KEYS, problems, required=("stop_time", "fmus"))
     name = data.get("name", source.stem)
     if not isinstance(name, str):
@@ -318,7 +322,7 @@ def _build(data: dict, source: Path, problems: _Problems) -> Scenario:
     problems.raise_if_any()
     return Scenario(name=name, description=description, source=source, stop_time=stop, master=master,
                     fmus=tuple(fmus), connections=tuple(connections), inputs=tuple(inputs), events=tuple(events),
-                    record=record, metrics=tuple(metrics), resolved=data)
+                    record=record, metrics=tuple(metrics), resolved=data, overridden=overridden)
 
 
 def _fmus(node: Any, source: Path, problems: _Problems) -> list[FmuSpec]:

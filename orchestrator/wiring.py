@@ -135,7 +135,8 @@ def wire(scenario: Scenario, infos: dict[str, FmuInfo]) -> Setup:
                                                   f"(canBeInstantiatedOnlyOncePerProcess) and is also used by {seen[info.path]!r}")
         seen.setdefault(info.path, spec.name)
         for var_name, value in spec.start:
-            key = f"fmus.{spec.name}.start.{var_name}"
+            key = (f"--set {spec.name}.{var_name}" if f"{spec.name}.{var_name}" in scenario.overridden
+                   else f"fmus.{spec.name}.start.{var_name}")
             var = _var(infos, VarRef(unit=spec.name, var=var_name), key, problems,
                        causality=("parameter", "input"), role="start values can be given only for parameters and inputs")
             if var is None:

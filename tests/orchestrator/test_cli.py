@@ -106,3 +106,10 @@ def test_csv_signal(tmp_path):
 
     with pytest.raises(ScenarioError, match=r"c\.csv: no column 'z'"):
         make_signal(CsvSignal(path=tmp_path / "c.csv", column="z", time_column="time"))
+
+
+def test_bad_override_names_the_option(scenario, capsys):
+    assert main(["run", str(scenario), "--set", "echo.gian=2", "--quiet"]) == 1
+    err = capsys.readouterr().err
+    assert err == (f"lpmsm: error: {scenario}: --set echo.gian: FMU 'echo' (ProbeEcho) has no variable 'gian'; "
+                   "did you mean 'gain'?\n")
