@@ -191,3 +191,13 @@ def test_first_order_pade_overstates_the_limit(model):
         assert robust.w_limit(replace(exact, delay="pade1")) > robust.w_limit(exact)
     same = replace(model, tau_d=0.0, M=2 * model.nominal.M)
     assert robust.w_limit(replace(same, delay="pade1")) == pytest.approx(robust.w_limit(same), rel=1e-9)
+
+
+def test_dead_time_inside_gsc_removes_the_nominal_limit(model):
+    """With G_sc = exp(-s tau_d)/(1 + tau s) the observer loop vanishes at the nominal mass."""
+    m = replace(model, gsc_delay=model.tau_d)
+    assert robust.w_limit(m, "dob") == math.inf
+    assert robust.w_limit(m, "full") == math.inf
+    no_dob = robust.margins(model, 0.0, "controller_output").phase_margin_deg
+    assert robust.margins(m, 0.5, "controller_output").phase_margin_deg == pytest.approx(no_dob, abs=1e-6)
+    assert robust.w_limit(replace(m, Ts=1e-3), "full") > robust.w_limit(replace(model, Ts=1e-3), "full")

@@ -79,6 +79,9 @@ class LoopModel:
     Ts : float or None
         ``None`` for the continuous analysis; the sample period in s for the
         discrete one (``tau_d`` must then be a whole number of samples).
+    gsc_delay : float
+        Dead time in s included in ``G_sc`` (``G_sc = exp(-s gsc_delay)/(1 + tau s)``,
+        as the paper suggests for known nonlinearities; 0 by default).
     delay : str
         Continuous dead-time model: ``'exact'`` (``exp(-s tau_d)``, the
         default) or ``'pade1'``, the first-order Pade of eq. (35),
@@ -95,6 +98,7 @@ class LoopModel:
     tau: float = 1e-3
     use_gsc: bool = True
     Ts: float | None = None
+    gsc_delay: float = 0.0
     delay: str = "exact"
 
     def frequency_grid(self) -> np.ndarray:
@@ -123,23 +127,27 @@ class LoopModel:
         else:
             raise DesignError(f"unknown delay model {self.delay!r}: expected 'exact' or 'pade1'")
         P = n.Kt * dead / (self.M * s + self.D)
+        gsc_dead = np.exp(-s * self.gsc_delay) if self.delay == "exact" else (
+            (1 - 0.5 * self.gsc_delay * s) / (1 + 0.5 * self.gsc_delay * s))
         kv = self.Kvp * n.Kx * n.Kv
         return {
             "CP": self.Kvp * n.Kx * (n.Kv + (self.Kpp + self.Kpi / s) / s) * P,
             "KvP": kv * P,
             "QP": (n.M * s + n.D) * F / n.Kt * P,
-            "G_sc": F if self.use_gsc else np.ones_like(s),
+            "G_sc": F * gsc_dead if self.use_gsc else np.ones_like(s),
             "F": F,
         }
 
     def _discrete(self, omega):
         n, T = self.nominal, self.Ts
-        steps = self.tau_d / T
-        if abs(steps - round(steps)) > 1e-9:
-            raise DesignError(f"discrete analysis needs tau_d={self.tau_d:g} s to be a whole number of "
-                              f"samples of Ts={T:g} s")
+        for name in ("tau_d", "gsc_delay"):
+            steps = getattr(self, name) / T
+            if abs(steps - round(steps)) > 1e-9:
+                raise DesignError(f"discrete analysis needs {name}={getattr(self, name):g} s to be a whole "
+                                  f"number of samples of Ts={T:g} s")
         z = np.exp(1j * omega * T)
-        delay = z ** (-int(round(steps)))
+        delay = z ** (-int(round(self.tau_d / T)))
+        gsc_delay = z ** (-int(round(self.gsc_delay / T)))
         a = self.D / self.M
         e = math.exp(-a * T)
         g_v = n.Kt / self.M * (1 - e) / a                       # v[k+1] = e v[k] + g_v iq[k]
@@ -155,7 +163,7 @@ class LoopModel:
             "CP": self.Kvp * n.Kx * (n.Kv * P_v + G_pc * P_x),
             "KvP": kv * P_v,
             "QP": Q * P_v,
-            "G_sc": F if self.use_gsc else np.ones_like(z),
+            "G_sc": F * gsc_delay if self.use_gsc else np.ones_like(z),
             "F": F,
         }
 
