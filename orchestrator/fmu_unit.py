@@ -20,6 +20,7 @@ from __future__ import annotations
 
 import ctypes
 import hashlib
+import itertools
 import math
 import shutil
 import tempfile
@@ -167,6 +168,41 @@ _FN2 = {"real": "Real", "integer": "Integer", "boolean": "Boolean", "string": "S
 _FN3 = {"real": "Float64", "integer": "Int32", "boolean": "Boolean", "string": "String"}
 
 
+# FMI 2.0 log messages. fmpy's C proxy (fmpy.logging.addLoggerProxy) formats the variadic
+# message and forwards it to ONE process-wide Python callback (a static in its library):
+# the last one registered. A callback per unit would leave that static dangling once the
+# unit is gone, so there is a single callback, created once and never freed, which routes
+# each message by the componentEnvironment the unit passed to fmi2Instantiate.
+_ENV_IDS = itertools.count(1)
+_MESSAGES: dict[int, deque] = {}
+_LOGGER = None
+
+
+def _keep(messages: deque, status: int, message: bytes | None) -> None:
+    text = " ".join((message or b"").decode("utf-8", "replace").split())  # one line
+    messages.append(f"[{STATUS[status] if 0 <= status < 6 else status}] {text}")
+
+
+def _route(env, instance, status, category, message) -> None:
+    messages = _MESSAGES.get(env or 0)
+    if messages is not None:
+        _keep(messages, status, message)
+    else:  # an FMU instantiated by other fmpy code with fmpy's default callbacks
+        from fmpy.fmi1 import printLogMessage
+
+        printLogMessage(env, instance, status, category, message)
+
+
+def _fmi2_logger():
+    """The process-wide FMI 2.0 logger callback (created on first use, kept for the process)."""
+    global _LOGGER
+    if _LOGGER is None:
+        from fmpy.fmi2 import fmi2CallbackLoggerTYPE
+
+        _LOGGER = fmi2CallbackLoggerTYPE(_route)
+    return _LOGGER
+
+
 class _Group:
     """Preallocated arrays and bound calls for the variables of one FMI type."""
 
@@ -220,6 +256,8 @@ class FmuUnit:
         self.info = info
         self.version = 3 if info.fmi_version.startswith("3") else 2
         self.messages: deque[str] = deque(maxlen=20)
+        self._env = next(_ENV_IDS)
+        _MESSAGES[self._env] = self.messages
         self.time = 0.0
         self._dead = False
         self._fmu = None
@@ -239,15 +277,15 @@ class FmuUnit:
                       instanceName=self.name)
         try:
             if self.version == 2:
-                from fmpy.fmi2 import FMU2Slave, fmi2CallbackFunctions, fmi2CallbackLoggerTYPE, defaultCallbacks
+                from fmpy.fmi2 import FMU2Slave, fmi2CallbackFunctions, defaultCallbacks
                 from fmpy.logging import addLoggerProxy
 
                 fmu = FMU2Slave(**kwargs)
                 self._callbacks = fmi2CallbackFunctions()
-                self._logger = fmi2CallbackLoggerTYPE(self._log)
-                self._callbacks.logger = self._logger
+                self._callbacks.logger = _fmi2_logger()
                 self._callbacks.allocateMemory = defaultCallbacks.allocateMemory
                 self._callbacks.freeMemory = defaultCallbacks.freeMemory
+                self._callbacks.componentEnvironment = self._env
                 addLoggerProxy(ctypes.byref(self._callbacks))
                 self._fmu = fmu
                 fmu.instantiate(callbacks=self._callbacks, loggingOn=True)
@@ -274,12 +312,8 @@ class FmuUnit:
         self._bind_in: list[_Group] = []
         self._n_out = 0
 
-    def _log(self, env, instance, status, category, message) -> None:
-        text = " ".join((message or b"").decode("utf-8", "replace").split())  # one line
-        self.messages.append(f"[{STATUS[status] if 0 <= status < 6 else status}] {text}")
-
     def _log3(self, env, status, category, message) -> None:
-        self._log(env, None, status, category, message)
+        _keep(self.messages, status, message)
 
     def _guard(self, fn, t: float):
         from fmpy.fmi1 import FMICallException
@@ -314,6 +348,7 @@ class FmuUnit:
         if self._dir:
             shutil.rmtree(self._dir, ignore_errors=True)
             self._dir = ""
+        _MESSAGES.pop(self._env, None)
 
     # --------------------------------------------------------------- Unit protocol
     def _groups(self, names: Sequence[str], direction: str) -> list[_Group]:
