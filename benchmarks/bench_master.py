@@ -73,7 +73,7 @@ def master_fmu(path: Path, inp: str, outputs: list[str], n: int) -> float:
     unit = FmuUnit("u", info, stop_time=1e9)
     plan = Plan(base=Fraction(1, 1000), stop=n, steps=(("u", 1),),
                 drives=(Drive(dst_unit="u", dst_var=inp, fn=lambda t: t),),
-                record=tuple(("u", o) for o in outputs), record_every=10**6)
+                record=tuple(("u", o) for o in outputs), record_every=1000)
     stats = Master({"u": unit}, plan).run()
     unit.close()
     return stats.wall_time
@@ -97,7 +97,7 @@ class _Mock:
 
 def master_mock(n: int) -> float:
     plan = Plan(base=Fraction(1, 1000), stop=n, steps=(("m", 1),),
-                drives=(Drive(dst_unit="m", dst_var="u", fn=lambda t: t),), record=(("m", "y"),), record_every=10**6)
+                drives=(Drive(dst_unit="m", dst_var="u", fn=lambda t: t),), record=(("m", "y"),), record_every=1000)
     return Master({"m": _Mock()}, plan).run().wall_time
 
 

@@ -398,7 +398,7 @@ class FmuUnit:
                     st = set_in()
                     if st > 1:
                         fail("fmi2SetReal" if self.version == 2 else "fmi3SetFloat64", st, t, gin.names)
-                st = do_step(t, h)
+                st = do_step(t, h, 1)
                 if st > 1:
                     fail(f"fmi{self.version}DoStep", st, t)
                 if get is None:
@@ -421,7 +421,7 @@ class FmuUnit:
                 st = g.call()
                 if st > 1:
                     fail(g.fname, st, t, g.names)
-            st = do_step(t, h)
+            st = do_step(t, h, 1)
             if st > 1:
                 fail(f"fmi{self.version}DoStep", st, t)
             return get_out(t + h)
@@ -432,14 +432,14 @@ class FmuUnit:
         fn = self._f[f"fmi{self.version}DoStep"]
         c = self._c
         if self.version == 2:
-            return lambda t, h: fn(c, t, h, 1)
+            return partial(fn, c)  # called as do_step(t, h, 1)
         self._event = ctypes.c_bool()
         self._terminate = ctypes.c_bool()
         self._early = ctypes.c_bool()
         self._last = ctypes.c_double()
         refs = tuple(ctypes.byref(x) for x in (self._event, self._terminate, self._early, self._last))
 
-        def do_step3(t: float, h: float) -> int:
+        def do_step3(t: float, h: float, no_prior: int) -> int:
             st = fn(c, t, h, True, *refs)
             if st <= 1 and self._terminate.value:
                 self._fail_terminate(t)

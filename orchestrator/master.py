@@ -257,7 +257,10 @@ class Master:
                 slot.read = _direct_reader(sig, [direct[slot.name][v] for v in slot.inputs])
             else:
                 fns = [readers[slot.name].get(v) or _plain(sig, direct[slot.name][v]) for v in slot.inputs]
-                slot.read = lambda k, t, fns=fns: [f(k, t) for f in fns]
+                if len(fns) == 1:
+                    slot.read = lambda k, t, f=fns[0]: (f(k, t),)
+                else:
+                    slot.read = lambda k, t, fns=fns: [f(k, t) for f in fns]
 
         self._schedule = self._build_schedule(gs)
 
@@ -274,13 +277,11 @@ class Master:
                               f"{period} ticks or more (limit {MAX_HYPERPERIOD}; steps in ticks: {rates}, "
                               f"recording {plan.record_every}); choose commensurate steps")
         self.period = period
-        schedule = []
-        for off in range(period):
-            due = tuple(s for s in self.slots if off % s.n == 0)
-            rec = (off + 1) % plan.record_every == 0
-            if due or rec:
-                schedule.append((off, due, rec))
-        return schedule
+        r = plan.record_every
+        active = set(range(r - 1, period, r))
+        for slot in self.slots:
+            active.update(range(0, period, slot.n))
+        return [(off, tuple(s for s in self.slots if off % s.n == 0), (off + 1) % r == 0) for off in sorted(active)]
 
     # ------------------------------------------------------------------ run
     def run(self, observers: Sequence[Observer] = (), progress: Callable[[float], None] | None = None,
