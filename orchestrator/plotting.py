@@ -26,7 +26,7 @@ _REFERENCES = {"plant.x": ("controller.x_cmd", "controller.x_ref")}
 
 
 def plot_results(results: Sequence[Result], out: Path | str, *, signals: Sequence[str] | None = None,
-                 labels: Sequence[str] | None = None) -> Path:
+                 labels: Sequence[str] | None = None, layout=None, title: str | None = None) -> Path:
     """Draw ``results`` overlaid into the PNG ``out``; return its path.
 
     Parameters
@@ -37,12 +37,17 @@ def plot_results(results: Sequence[Result], out: Path | str, *, signals: Sequenc
         Recorded column names, one panel each; default :data:`PAPER_LAYOUT`.
     labels : sequence of str, optional
         One curve label per run (default: the scenario names).
+    layout : sequence of columns, optional
+        Panels as :data:`PAPER_LAYOUT` (columns of ``(signal, title, unit)``), instead of it.
+    title : str, optional
+        Figure title.
     """
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
+    figure_title = title
     if not results:
         raise CosimError("plot: no results given")
     if labels is not None and len(labels) != len(results):
@@ -54,7 +59,7 @@ def plot_results(results: Sequence[Result], out: Path | str, *, signals: Sequenc
             first[s]  # raises with the closest names
         columns = [tuple((s, s, str(first.metadata.get("units", {}).get(s) or "")) for s in signals)]
     else:
-        columns = [tuple(p for p in col if p[0] in first.signals) for col in PAPER_LAYOUT]
+        columns = [tuple(p for p in col if p[0] in first.signals) for col in (layout or PAPER_LAYOUT)]
         columns = [c for c in columns if c]
         if not columns:
             raise CosimError(f"{first.path}: none of the paper's signals were recorded; give --signals")
@@ -79,6 +84,8 @@ def plot_results(results: Sequence[Result], out: Path | str, *, signals: Sequenc
             ax.grid(True, lw=0.3)
             ax.legend(fontsize=7, loc="best")
         axes[rows - 1][j].set_xlabel("time [s]")
+    if figure_title:
+        fig.suptitle(figure_title, fontsize=11)
     fig.tight_layout()
     out = Path(out)
     out.parent.mkdir(parents=True, exist_ok=True)

@@ -1,0 +1,30 @@
+"""``lpmsm report [--out DIR]``: reproduce the paper's cases and write the comparison report."""
+from __future__ import annotations
+
+import argparse
+import sys
+import time
+from pathlib import Path
+
+
+def register(subparsers) -> None:
+    p = subparsers.add_parser("report", help="run every paper case and write report.md, report.json and figures",
+                              description="Build the FMUs if needed, run every case of the paper through the "
+                                          "orchestrator, and write report.md, report.json and PNG figures.")
+    p.add_argument("--out", type=Path, default=Path("report"), help="output folder (default: report)")
+    p.add_argument("--fmu-dir", type=Path, default=None, help="build folder of the built-in FMUs")
+    p.add_argument("--no-plots", action="store_true", help="skip the PNG figures")
+    p.set_defaults(execute=execute)
+
+
+def execute(args: argparse.Namespace) -> int:
+    from orchestrator.report import build_report
+
+    t0 = time.perf_counter()
+    data = build_report(args.out, fmu_dir=args.fmu_dir, plots=not args.no_plots,
+                        progress=lambda line: print(line, file=sys.stderr, flush=True))
+    failed = [c["statement"] for c in data["comparisons"].values() if not c["holds"]]
+    print(f"report written to {args.out}/report.md ({len(data) - 1} cases, {time.perf_counter() - t0:.1f} s)")
+    for statement in failed:
+        print(f"does not hold: {statement}")
+    return 0

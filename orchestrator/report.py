@@ -1,0 +1,190 @@
+"""``lpmsm report``: run every published case through the orchestrator and set our numbers beside the paper's.
+
+Each case of :data:`orchestrator.paper_cases.CASES` is run with
+:func:`orchestrator.runner.run_scenario` into ``OUT/runs/<case id>``.  Then
+
+* ``report.json``: one entry per case id with its metrics (SI units), the
+  published values and the comparisons the acceptance criteria name;
+* ``report.md``: one table per figure (quantity, paper, ours, difference) and a
+  discussion of every difference over 10 %;
+* ``<figure id>.png``: the curves of one figure overlaid, in the paper's layout.
+"""
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Callable
+
+from orchestrator.paper_cases import CASES, FIGURES, PAPER_UNITS, Case
+from orchestrator.results import load_result, write_json
+from orchestrator.runner import run_scenario
+
+__all__ = ["SCENARIO_DIR", "CaseResult", "run_cases", "comparisons", "write_report", "build_report"]
+
+SCENARIO_DIR = Path(__file__).resolve().parents[1] / "scenarios"
+DISCUSS_ABOVE = 0.10
+
+
+@dataclass(frozen=True, slots=True, kw_only=True)
+class CaseResult:
+    """The outcome of one case: its definition, results directory, metrics and wall time."""
+
+    case: Case
+    out_dir: Path
+    metrics: dict
+    wall_time: float
+
+
+def run_cases(out: Path, *, cases=CASES, fmu_dir: Path | str | None = None,
+              progress: Callable[[str], None] = print) -> dict[str, CaseResult]:
+    """Run ``cases`` into ``out/runs/<id>``; report each one's progress through ``progress``."""
+    results: dict[str, CaseResult] = {}
+    for i, c in enumerate(cases, 1):
+        t0 = time.perf_counter()
+        run = run_scenario(SCENARIO_DIR / c.scenario, out / "runs" / c.id, fmu_dir=fmu_dir)
+        wall = time.perf_counter() - t0
+        results[c.id] = CaseResult(case=c, out_dir=run.out_dir, metrics=run.metrics, wall_time=wall)
+        progress(f"[{i:2d}/{len(cases)}] {c.id:<18} {c.scenario:<34} {wall:5.2f} s")
+    return results
+
+
+def _value(results: dict[str, CaseResult], case_id: str, metric: str) -> float:
+    return float(results[case_id].metrics[metric]["value"])
+
+
+def comparisons(results: dict[str, CaseResult]) -> dict[str, dict]:
+    """The cross-case statements the paper makes, evaluated on our runs (each with its numbers)."""
+    v = lambda cid, m: _value(results, cid, m)  # noqa: E731
+    checks: dict[str, dict] = {}
+
+    def add(name, holds, text, **numbers):
+        checks[name] = {"holds": bool(holds), "statement": text, **numbers}
+
+    if {"fig7b", "fig7c", "fig7d", "fig7d_gsc1"} <= results.keys():
+        n = {k: v(k, "tracking_error_2norm") for k in ("fig7b", "fig7c", "fig7d", "fig7d_gsc1")}
+        add("fig7_norms_ordered", n["fig7b"] > n["fig7c"] > n["fig7d"],
+            "Fig. 7: 2-norm b > c > d (each scheme improves on the previous)", **n)
+        add("fig7_gsc_helps", n["fig7d_gsc1"] > n["fig7d"], "Fig. 7: the proposed scheme is worse with G_sc = 1",
+            fig7d=n["fig7d"], fig7d_gsc1=n["fig7d_gsc1"])
+    for fig, (b, c) in {"fig8": ("fig8b", "fig8c"), "fig10": ("fig10b", "fig10c")}.items():
+        if {b, c} <= results.keys():
+            add(f"{fig}_robust_regulates_better",
+                v(c, "max_dip") < v(b, "max_dip") and v(c, "restore_time") < v(b, "restore_time"),
+                f"{fig}: with robust control the dip is smaller and the restore faster than with the 2DOFC alone",
+                dip_2dofc=v(b, "max_dip"), dip_robust=v(c, "max_dip"),
+                restore_2dofc=v(b, "restore_time"), restore_robust=v(c, "restore_time"))
+    for fig, (b, d) in {"fig9": ("fig9b", "fig9d"), "fig12": ("fig12b", "fig12d"), "fig11": ("fig11b", "fig11d")}.items():
+        if {b, d} <= results.keys():
+            add(f"{fig}_proposed_improves", v(d, "tracking_error_2norm") < v(b, "tracking_error_2norm"),
+                f"{fig}: the proposed scheme's 2-norm is below the 2DOFC's",
+                norm_2dofc=v(b, "tracking_error_2norm"), norm_proposed=v(d, "tracking_error_2norm"))
+    return checks
+
+
+def _difference(ours: float, paper: float) -> tuple[str, float | None]:
+    """Signed relative difference as text, and its value (None when the paper's value is 0)."""
+    if not math.isfinite(ours):
+        return "not reached", None
+    if paper == 0.0:
+        return f"{ours:+.3g} (abs.)", None
+    rel = (ours - paper) / abs(paper)
+    return f"{100.0 * rel:+.1f} %", rel
+
+
+def _shown(metric: str, value: float, unit: str) -> tuple[str, str]:
+    """Value and unit as the report shows them (the paper's unit where it has one)."""
+    kind = metric if metric in PAPER_UNITS else None
+    if kind is None:
+        for k in PAPER_UNITS:
+            if metric.startswith(k):
+                kind = k
+    if kind is not None:
+        label, factor = PAPER_UNITS[kind]
+        return f"{value * factor:.4g}", label
+    return f"{value:.4g}", unit
+
+
+def _entry(r: CaseResult) -> dict:
+    c = r.case
+    return {
+        "scenario": f"scenarios/{c.scenario}", "label": c.label, "results": str(r.out_dir),
+        "wall_time_s": r.wall_time,
+        "metrics": {name: {"value": m["value"], "unit": m["unit"]} for name, m in r.metrics.items()},
+        "paper": {name: {"value": p.value, "source": p.source, "kind": p.kind} for name, p in c.paper.items()},
+    }
+
+
+def _figure_table(fig, results: dict[str, CaseResult], discussion: list[str], shown: set[str]) -> list[str]:
+    """Rows of the cases of ``fig`` not yet in ``shown`` (a reference run appears once)."""
+    lines = [f"### {fig.title}", "", f"![{fig.id}]({fig.id}.png)", "",
+             "| case | quantity | paper | ours | unit | difference |", "|---|---|---|---|---|---|"]
+    for cid in fig.cases:
+        if cid in shown:
+            lines.append(f"| {cid} | (curve {results[cid].case.label!r}, tabled above) | | | | |")
+            continue
+        shown.add(cid)
+        r = results[cid]
+        for name, m in r.metrics.items():
+            value = float(m["value"])
+            if name.startswith("dM_hat") and value == 0.0 and name not in r.case.paper:
+                continue  # no identifier in this scheme
+            ours, unit = _shown(name, value, m["unit"])
+            pub = r.case.paper.get(name)
+            if pub is None:
+                lines.append(f"| {cid} | {name} | – | {ours} | {unit} | |")
+                continue
+            paper, _ = _shown(name, pub.value, m["unit"])
+            diff, rel = _difference(value, pub.value)
+            lines.append(f"| {cid} | {name} | {paper} ({pub.kind}) | {ours} | {unit} | {diff} |")
+            if rel is None or abs(rel) > DISCUSS_ABOVE:
+                note = r.case.notes.get(name, "no explanation recorded: an open question.")
+                item = f"- **{cid} {name}** ({diff}): {note}"
+                if item not in discussion:
+                    discussion.append(item)
+    return lines + [""]
+
+
+def write_report(out: Path, results: dict[str, CaseResult], *, plots: bool = True) -> dict:
+    """Write ``report.json``, ``report.md`` and the figures into ``out``; return the JSON data."""
+    out.mkdir(parents=True, exist_ok=True)
+    checks = comparisons(results)
+    data = {cid: _entry(r) for cid, r in results.items()}
+    data["comparisons"] = checks
+    write_json(out / "report.json", data)
+    if plots:
+        from orchestrator.plotting import plot_results
+
+        for fig in FIGURES:
+            if set(fig.cases) <= results.keys():
+                runs = [load_result(results[cid].out_dir) for cid in fig.cases]
+                plot_results(runs, out / f"{fig.id}.png", layout=fig.panels, title=fig.title,
+                             labels=[results[cid].case.label for cid in fig.cases])
+    lines = ["# lpmsm-cosim against Su & Liaw (2006)", "",
+             "Generated by `lpmsm report`: every case below was run through the orchestrator from its "
+             "scenario in `scenarios/`; per-run results are in `runs/<case>/`. Values in SI units except "
+             "where the paper's unit is shown (2-norms in mm*s^0.5, dips in um, velocities in um/s: the "
+             "units that reproduce the published figures, see docs/reproduction.md). 'paper' marks what the "
+             "value is: simulated or measured in the paper, a design specification, or a formula of the paper.",
+             ""]
+    discussion: list[str] = []
+    shown: set[str] = set()
+    for fig in FIGURES:
+        if set(fig.cases) <= results.keys():
+            lines += _figure_table(fig, results, discussion, shown)
+    lines += ["## The paper's statements, checked", "", "| statement | holds | numbers |", "|---|---|---|"]
+    for name, chk in checks.items():
+        nums = ", ".join(f"{k} = {val:.4g}" for k, val in chk.items() if isinstance(val, float))
+        lines.append(f"| {chk['statement']} | {'yes' if chk['holds'] else '**no**'} | {nums} |")
+    lines += ["", "## Differences over 10 %", ""] + (discussion or ["None."]) + [""]
+    (out / "report.md").write_text("\n".join(lines), encoding="utf-8")
+    return data
+
+
+def build_report(out: Path | str = "report", *, fmu_dir: Path | str | None = None, plots: bool = True,
+                 progress: Callable[[str], None] = print) -> dict:
+    """Run every case and write the report into ``out``; return the ``report.json`` data."""
+    out = Path(out)
+    results = run_cases(out, fmu_dir=fmu_dir, progress=progress)
+    return write_report(out, results, plots=plots)
