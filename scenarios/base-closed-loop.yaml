@@ -56,6 +56,7 @@ record:
     - controller.e_x
     - controller.iq_c
     - observer.iq_ref
+    - plant.iq_ref
     - observer.iq_comp
     - observer.eps_d
     - observer.dM_hat

@@ -39,6 +39,12 @@ def test_two_ms_dead_time_on_the_current_command_stays_stable(nominal, deadtime)
     link = [lk for lk in deadtime.setup.plan.links if lk.dst_unit == "plant" and lk.dst_var == "iq_ref"]
     assert [(lk.src_unit, lk.src_var, lk.delay) for lk in link] == [("observer", "iq_ref", 60)]  # 2 ms = 60 ticks
     r = load_result(deadtime.out_dir)
+    # the plant's input is the observer's output of exactly 2 ms before (rows every 1 ms), initial output before
+    iq_obs, iq_plant = r["observer.iq_ref"], r["plant.iq_ref"]
+    assert list(iq_plant[3:]) == list(iq_obs[1:-2]) and list(iq_plant[:3]) == [iq_obs[0]] * 3
+    assert np.max(np.abs(iq_obs)) > 0.5
+    nom = load_result(nominal.out_dir)   # without delay: the same sample, no shift
+    assert list(nom["plant.iq_ref"][1:]) == list(nom["observer.iq_ref"][1:])
     e = r["plant.x"] - STEP
     late = r.time >= 0.15
     assert np.max(np.abs(e[late])) < 0.01 * STEP                 # settled within 1 % and stays there
