@@ -110,6 +110,10 @@ CASES: tuple[Case, ...] = (
     }, notes={
         "overshoot": "the paper specifies none; ours is below 1e-6 of the step, a sampling residue.",
     }),
+    Case(id="fig3a_deadtime", scenario="fig3a-deadtime-2ms.yaml", label="a, with 2 ms dead time", paper={
+        "rise_time_90": Published(value=0.05, source="Sec. III-B spec t_rc (no dead time in the design)",
+                                  kind="specified"),
+    }),
     Case(id="fig3b", scenario="fig3b-load-step.yaml", label="a: actual (published PI gains)", paper={
         "max_dip": Published(value=9e-6, source="Sec. III-D, simulated"),
         "restore_time": Published(value=0.1, source="Sec. III-C reduced-model spec", kind="specified"),
@@ -193,7 +197,8 @@ CASES: tuple[Case, ...] = (
 )
 
 FIGURES: tuple[Figure, ...] = (
-    Figure(id="fig3a", title="Fig. 3a: nominal mass, 0.1 cm step", cases=("fig3a",), panels=_STEP_PANELS[:1]),
+    Figure(id="fig3a", title="Fig. 3a: nominal mass, 0.1 cm step (and with the 2 ms dead time)",
+           cases=("fig3a", "fig3a_deadtime"), panels=_STEP_PANELS[:1]),
     Figure(id="fig3b", title="Fig. 3b: nominal mass, 1 N load step", cases=("fig3b",), panels=_STEP_PANELS[:1]),
     Figure(id="fig7", title="Fig. 7: M = 3 x 4.55 kg, 0.1 cm step",
            cases=("fig3a", "fig7b", "fig7c", "fig7d", "fig7d_gsc1"), panels=_STEP_PANELS),
