@@ -17,9 +17,11 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Callable
 
+from fmus import build as fmu_build
+from orchestrator.errors import CosimError
 from orchestrator.paper_cases import CASES, FIGURES, PAPER_UNITS, Case
 from orchestrator.results import load_result, write_json
-from orchestrator.runner import run_scenario
+from orchestrator.runner import default_fmu_dir, run_scenario
 
 __all__ = ["SCENARIO_DIR", "CaseResult", "run_cases", "comparisons", "write_report", "build_report"]
 
@@ -186,5 +188,13 @@ def build_report(out: Path | str = "report", *, fmu_dir: Path | str | None = Non
                  progress: Callable[[str], None] = print) -> dict:
     """Run every case and write the report into ``out``; return the ``report.json`` data."""
     out = Path(out)
-    results = run_cases(out, fmu_dir=fmu_dir, progress=progress)
+    target = Path(fmu_dir) if fmu_dir is not None else default_fmu_dir()
+    for name in fmu_build.BUILTIN:  # up front, so that the build shows as progress
+        if fmu_build.is_stale(name, target):
+            progress(f"building the {name} FMU into {target}")
+            try:
+                fmu_build.build(name, target)
+            except (RuntimeError, OSError) as exc:
+                raise CosimError(f"cannot build built-in FMU {name!r} into {target}: {exc}") from None
+    results = run_cases(out, fmu_dir=target, progress=progress)
     return write_report(out, results, plots=plots)
