@@ -17,8 +17,14 @@ continuous form::
 
     iq_c = -C_v(s) v,             C_v = Kvp Kx (Kv + G_pc(s)/s)         2DOF feedback, x = v/s
     iq*  = iq_c + w F(s) eps_d,   F = 1/(1 + tau s)                     compensation added to the command
-    eps_d = G_sc(s) iq* - Q(s) v, Q = (Mn s + Dn) F / Kt                observer, G_sc = F
+    eps_d = G_sc(s) iq* - Q(s) v, Q = (Mn s + Dn) F / Kt                observer
     v    = P(s) iq*,              P = Kt exp(-s tau_d)/(M s + D)        true plant with dead time
+
+Where ``G_sc`` sits is named as in the observer FMU (``gsc_placement``; the
+paper's Fig. 2 is missing): ``0``, on the observer's command branch, so the
+compensation loop sees it, ``G_sc = F``; ``1``, on the identifier's signal
+only, so the compensation loop has ``G_sc = 1`` (the identifier is outside
+this linear loop).  ``use_gsc = False`` is ``G_sc = 1`` too.
 
 Eliminating the signals gives the characteristic function, affine in ``w``::
 
@@ -42,6 +48,7 @@ from fmus.controller.lpmsm_design import DesignError, PlantEstimate, tustin
 __all__ = [
     "LoopModel",
     "Margins",
+    "GSC_PLACEMENTS",
     "BREAK_POINTS",
     "characteristic",
     "w_limit",
@@ -56,6 +63,12 @@ __all__ = [
 W_SEARCH_MAX = 100.0
 
 _GRID_POINTS = 8001
+
+#: ``gsc_placement`` values, as in the observer FMU, with what each means for the compensation loop.
+GSC_PLACEMENTS = {
+    0: "G_sc on the observer's command branch (the compensation loop sees G_sc)",
+    1: "G_sc on the identifier's signal only (no G_sc in the compensation loop)",
+}
 
 
 @dataclass(frozen=True, slots=True, kw_only=True)
@@ -75,13 +88,18 @@ class LoopModel:
     tau : float
         Observer filter time constant in s.
     use_gsc : bool
-        Whether ``G_sc = 1/(1 + tau s)`` filters the command branch of the observer.
+        Whether the observer has ``G_sc = 1/(1 + tau s)`` at all (False: ``G_sc = 1`` everywhere).
+    gsc_placement : int
+        Where ``G_sc`` acts, as the observer FMU's parameter: ``0`` on the command
+        branch (``G_sc`` in the compensation loop, the default as in the FMU),
+        ``1`` on the identifier's signal only (``G_sc = 1`` in the loop analysed here).
     Ts : float or None
         ``None`` for the continuous analysis; the sample period in s for the
         discrete one (``tau_d`` must then be a whole number of samples).
     gsc_delay : float
         Dead time in s included in ``G_sc`` (``G_sc = exp(-s gsc_delay)/(1 + tau s)``,
-        as the paper suggests for known nonlinearities; 0 by default).
+        as the paper suggests for known nonlinearities; 0 by default; no effect where
+        ``G_sc`` is not in the loop).
     delay : str
         Continuous dead-time model: ``'exact'`` (``exp(-s tau_d)``, the
         default) or ``'pade1'``, the first-order Pade of eq. (35),
@@ -97,9 +115,20 @@ class LoopModel:
     Kpi: float
     tau: float = 1e-3
     use_gsc: bool = True
+    gsc_placement: int = 0
     Ts: float | None = None
     gsc_delay: float = 0.0
     delay: str = "exact"
+
+    def __post_init__(self):
+        if self.gsc_placement not in GSC_PLACEMENTS or isinstance(self.gsc_placement, bool):
+            raise DesignError(f"gsc_placement={self.gsc_placement!r}: expected 0 (command branch) or 1 "
+                              "(identifier only)")
+
+    @property
+    def gsc_in_loop(self) -> bool:
+        """Whether ``G_sc`` filters ``iq*`` inside the compensation loop (``use_gsc`` and placement 0)."""
+        return self.use_gsc and self.gsc_placement == 0
 
     def frequency_grid(self) -> np.ndarray:
         """Log grid of angular frequencies [rad/s] for the searches (up to Nyquist if discrete)."""
@@ -111,7 +140,8 @@ class LoopModel:
 
         Keys: ``CP`` (2DOF feedback times plant, ``C_v P``), ``KvP`` (velocity
         P loop alone, ``Kvp Kx Kv P``), ``QP`` (inverse nominal model times
-        plant), ``G_sc``, ``F`` (``1/(1 + tau s)``).
+        plant), ``G_sc`` (as seen by the compensation loop: ``F`` or 1, see
+        ``gsc_placement``), ``F`` (``1/(1 + tau s)``).
         """
         omega = np.atleast_1d(np.asarray(omega, dtype=float))
         return self._discrete(omega) if self.Ts is not None else self._continuous(omega)
@@ -134,7 +164,7 @@ class LoopModel:
             "CP": self.Kvp * n.Kx * (n.Kv + (self.Kpp + self.Kpi / s) / s) * P,
             "KvP": kv * P,
             "QP": (n.M * s + n.D) * F / n.Kt * P,
-            "G_sc": F * gsc_dead if self.use_gsc else np.ones_like(s),
+            "G_sc": F * gsc_dead if self.gsc_in_loop else np.ones_like(s),
             "F": F,
         }
 
@@ -163,7 +193,7 @@ class LoopModel:
             "CP": self.Kvp * n.Kx * (n.Kv * P_v + G_pc * P_x),
             "KvP": kv * P_v,
             "QP": Q * P_v,
-            "G_sc": F * gsc_delay if self.use_gsc else np.ones_like(z),
+            "G_sc": F * gsc_delay if self.gsc_in_loop else np.ones_like(z),
             "F": F,
         }
 
@@ -338,9 +368,10 @@ def margins(model: LoopModel, w: float, point: str) -> Margins:
                                              xtol=1e-12, rtol=1e-12))
     if model.Ts is not None and np.real(L(math.pi / model.Ts)[0]) < 0:
         crossings.append(math.pi / model.Ts)  # the discrete response is real at the Nyquist frequency
+    floor = 1e-9 * float(np.max(np.abs(g)))
     for x in crossings:
         magnitude = abs(L(x)[0])
-        if magnitude == 0.0:
+        if magnitude <= floor:  # a zero of L (e.g. the Tustin filter's at Nyquist): no phase to cross
             continue
         db = -20.0 * math.log10(magnitude)
         if 0 < db < gm:

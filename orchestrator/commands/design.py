@@ -2,8 +2,9 @@
 
 Parses options into a :class:`~fmus.controller.lpmsm_design.DesignSpec`, calls
 :func:`design_summary` (usable from Python) and prints a table or one JSON
-object.  ``--plot PATH`` draws the Fig. 6 stability limits (the only place
-matplotlib is imported).
+object.  ``--gsc-placement`` picks the reading of the missing Fig. 2 behind the
+headline robust numbers (the JSON holds both).  ``--plot PATH`` draws the
+Fig. 6 stability limits for both readings (the only place matplotlib is imported).
 """
 from __future__ import annotations
 
@@ -35,10 +36,19 @@ PAPER = {
     "Kpi_reduced": core.PAPER_KPI,
     "dip_paper_gains_m": 9e-6,
     "phase_margin_deg": 48.7,
+    "phase_margin_deg_gsc_branch": 48.7,
+    "phase_margin_deg_gsc_identifier": 48.7,
 }
 
 #: Breaking point whose margins are the headline ``phase_margin_deg``/``gain_margin_db``.
 HEADLINE_POINT = "controller_output"
+
+#: Headline reading of the missing Fig. 2 (observer FMU's ``gsc_placement``): 1, G_sc on the
+#: identifier's signal only, the reading the shipped scenarios use (docs/design.md, decisions).
+DEFAULT_GSC_PLACEMENT = 1
+
+#: JSON key suffix of each ``gsc_placement``.
+GSC_KEYS = {0: "gsc_branch", 1: "gsc_identifier"}
 
 # option name -> (DesignSpec or PlantEstimate field, help)
 _SPEC_OPTIONS = {
@@ -72,6 +82,11 @@ def register(subparsers) -> None:
     p.add_argument("--tau-d", type=float, default=2e-3, help="dead time [s] for the margins (2e-3)")
     p.add_argument("--gains", choices=GAIN_SETS, default="reduced",
                    help="PI gains of the robust analysis: reduced (default), exact, or paper (eq. 31)")
+    p.add_argument("--gsc-placement", type=int, choices=sorted(robust.GSC_PLACEMENTS),
+                   default=DEFAULT_GSC_PLACEMENT,
+                   help="where G_sc sits in the robust analysis, as the observer's parameter: 0 on the command "
+                        "branch (the compensation loop sees it), 1 on the identifier's signal only (no G_sc in "
+                        f"the compensation loop; default {DEFAULT_GSC_PLACEMENT}); the JSON has both readings")
     p.add_argument("--json", action="store_true", help="print one JSON object instead of the table")
     p.add_argument("--plot", metavar="PNG", default=None, help="also draw the Fig. 6 stability limits to PNG")
     p.set_defaults(execute=_execute)
@@ -109,15 +124,17 @@ def pi_gains(d: core.Design, gains: str) -> tuple[float, float]:
     raise core.DesignError(f"unknown gain set {gains!r}: expected one of {', '.join(GAIN_SETS)}")
 
 
-def loop_model(d: core.Design, tau_d: float, discrete: bool = False, gains: str = "reduced") -> robust.LoopModel:
+def loop_model(d: core.Design, tau_d: float, discrete: bool = False, gains: str = "reduced",
+               gsc_placement: int = DEFAULT_GSC_PLACEMENT) -> robust.LoopModel:
     """The robust-analysis loop of design ``d`` at nominal mass, with the PI gains named by ``gains``.
 
-    ``discrete=True`` gives the sampled-data loop at the design's ``Ts``.
+    ``discrete=True`` gives the sampled-data loop at the design's ``Ts``; ``gsc_placement`` is
+    where ``G_sc`` sits (0 command branch, 1 identifier only), as in the observer FMU.
     """
     pl = d.spec.plant
     kpp, kpi = pi_gains(d, gains)
     return robust.LoopModel(nominal=pl, M=pl.M, D=pl.D, tau_d=tau_d, Kvp=d.Kvp, Kpp=kpp, Kpi=kpi,
-                            tau=d.spec.tau, Ts=d.spec.Ts if discrete else None)
+                            tau=d.spec.tau, Ts=d.spec.Ts if discrete else None, gsc_placement=gsc_placement)
 
 
 def _margins_json(model: robust.LoopModel, w: float) -> dict:
@@ -130,10 +147,15 @@ def _margins_json(model: robust.LoopModel, w: float) -> dict:
     return out
 
 
-def design_summary(spec: core.DesignSpec, tau_d: float = 2e-3, gains: str = "reduced") -> dict:
+def design_summary(spec: core.DesignSpec, tau_d: float = 2e-3, gains: str = "reduced",
+                   gsc_placement: int = DEFAULT_GSC_PLACEMENT) -> dict:
     """Every number ``lpmsm design`` reports, in SI units (JSON-ready; inf becomes None).
 
-    ``tau_d`` [s] is the dead time of the margins; ``gains`` the PI gains of the robust analysis.
+    ``tau_d`` [s] is the dead time of the margins; ``gains`` the PI gains of the robust analysis;
+    ``gsc_placement`` the reading of Fig. 2 behind the headline robust keys (``phase_margin_deg``,
+    ``gain_margin_db``, ``margins``, ``w_limit`` and the other ``w_limit_*``/``margins_*`` tables).
+    Both readings' continuous full-loop limits and margins are always in ``w_limit_gsc_branch``,
+    ``w_limit_gsc_identifier``, ``margins_gsc_branch``, ``margins_gsc_identifier``.
 
     Raises
     ------
@@ -142,8 +164,11 @@ def design_summary(spec: core.DesignSpec, tau_d: float = 2e-3, gains: str = "red
     """
     d = core.design(spec)
     pl = spec.plant
-    model = loop_model(d, tau_d, gains=gains)
-    marg = _margins_json(model, spec.w)
+    readings_gsc = {}
+    for placement in GSC_KEYS:
+        m = loop_model(d, tau_d, gains=gains, gsc_placement=placement)
+        readings_gsc[placement] = (m, _margins_json(m, spec.w), robust.w_limit_table(m, loop="full"))
+    model, marg, limits = readings_gsc[gsc_placement]
     head = marg[HEADLINE_POINT]
     whole_samples = all(abs(t / spec.Ts - round(t / spec.Ts)) < 1e-9 for t in (tau_d, 1e-3, 2e-3, 3e-3, 4e-3))
     out = {
@@ -171,17 +196,28 @@ def design_summary(spec: core.DesignSpec, tau_d: float = 2e-3, gains: str = "red
         "phase_margin_deg": head["phase_margin_deg"], "gain_margin_db": head["gain_margin_db"],
         "margin_point": HEADLINE_POINT, "margin_tau_d_s": tau_d, "margin_w": spec.w,
         "robust_gains": gains,
+        "gsc_placement": gsc_placement,
+        "gsc_placement_note": "; ".join(f"{k} ({GSC_KEYS[k]}): {v}" for k, v in robust.GSC_PLACEMENTS.items())
+                              + "; margins, w_limit and the other w_limit_*/margins_* keys are the "
+                                "gsc_placement reading, the *_gsc_branch/*_gsc_identifier keys both",
         "margins": marg,
         "closed_loop_stable": spec.w < robust.w_limit(model, loop="full"),
-        "w_limit": robust.w_limit_table(model, loop="full"),
+        "w_limit": limits,
         "w_limit_dob_only": robust.w_limit_table(model, loop="dob"),
     })
+    for placement, suffix in GSC_KEYS.items():
+        m, mg, lim = readings_gsc[placement]
+        out[f"phase_margin_deg_{suffix}"] = mg[HEADLINE_POINT]["phase_margin_deg"]
+        out[f"gain_margin_db_{suffix}"] = mg[HEADLINE_POINT]["gain_margin_db"]
+        out[f"margins_{suffix}"] = mg
+        out[f"w_limit_{suffix}"] = lim
+        out[f"closed_loop_stable_{suffix}"] = spec.w < robust.w_limit(m, loop="full")
     pade = replace(model, delay="pade1")
     out["margins_pade1"] = _margins_json(pade, spec.w)
     out["w_limit_pade1"] = robust.w_limit_table(pade, loop="full")
     out["paper_readings"] = readings.paper_readings(spec, d)
     if whole_samples:  # the sampled-data loop needs the dead times in whole samples
-        discrete = loop_model(d, tau_d, discrete=True, gains=gains)
+        discrete = loop_model(d, tau_d, discrete=True, gains=gains, gsc_placement=gsc_placement)
         out["margins_discrete"] = _margins_json(discrete, spec.w)
         out["closed_loop_stable_discrete"] = spec.w < robust.w_limit(discrete, loop="full")
         out["w_limit_discrete"] = robust.w_limit_table(discrete, loop="full")
@@ -216,6 +252,7 @@ def paper_values() -> dict:
 
 
 def _table(s: dict) -> str:
+    head, other = s["gsc_placement"], 1 - s["gsc_placement"]
     rows = [
         ("Kvp [A/V]", "Kvp", 1.0), ("mu_v [rad/s]", "mu_v", 1.0), ("mu_dr [rad/s]", "mu_dr", 1.0),
         ("Iq_max, 1 cm, M [A]", "Iq_max_1cm", 1.0), ("Iq_max, 0.1 cm, 3M [A]", "Iq_max_3M_0p1cm", 1.0),
@@ -231,8 +268,10 @@ def _table(s: dict) -> str:
         ("restore full loop, exact gains [s]", "restore_exact_s", 1.0),
         ("dip full loop, paper gains [um]", "dip_paper_gains_m", 1e6),
         ("restore full loop, paper gains [s]", "restore_paper_gains_s", 1.0),
-        (f"phase margin at {HEADLINE_POINT} [deg]", "phase_margin_deg", 1.0),
-        (f"gain margin at {HEADLINE_POINT} [dB]", "gain_margin_db", 1.0),
+        (f"phase margin at iq_c, gsc_placement {head} [deg]", "phase_margin_deg", 1.0),
+        (f"gain margin at iq_c, gsc_placement {head} [dB]", "gain_margin_db", 1.0),
+        (f"phase margin at iq_c, gsc_placement {other} [deg]", f"phase_margin_deg_{GSC_KEYS[other]}", 1.0),
+        (f"gain margin at iq_c, gsc_placement {other} [dB]", f"gain_margin_db_{GSC_KEYS[other]}", 1.0),
     ]
     lines = [f"{'quantity':44s} {'paper':>12s} {'computed':>12s} {'difference':>11s}"]
     for label, key, scale in rows:
@@ -244,8 +283,9 @@ def _table(s: dict) -> str:
         else:
             lines.append(f"{label:44s} {ref * scale:12.6g} {comp:>12s} {100 * (val / ref - 1):+10.2f}%")
     lines.append("")
-    lines.append("margins at M = M_nominal, tau_d = %g ms, w = %g, %s PI gains (exact dead time, continuous "
-                 "time):" % (1e3 * s["margin_tau_d_s"], s["margin_w"], s["robust_gains"]))
+    lines.append("margins at M = M_nominal, tau_d = %g ms, w = %g, %s PI gains, gsc_placement %d: %s "
+                 "(exact dead time, continuous time):" % (1e3 * s["margin_tau_d_s"], s["margin_w"], s["robust_gains"],
+                                                          head, robust.GSC_PLACEMENTS[head]))
     for pt, m in s["margins"].items():
         md = s.get("margins_discrete", {}).get(pt)
         mp = s["margins_pade1"][pt]
@@ -257,13 +297,20 @@ def _table(s: dict) -> str:
         if key in s and not s[key]:
             lines.append(f"  note: the {label} closed loop is UNSTABLE here (w above its stability limit): "
                          "its margins describe an unstable loop")
+    lines.append(f"  other reading, gsc_placement {other}: {robust.GSC_PLACEMENTS[other]} (continuous):")
+    for pt, m in s[f"margins_{GSC_KEYS[other]}"].items():
+        lines.append(f"  {pt:18s} PM {_fmt(m['phase_margin_deg'], 'deg'):>10s}  GM {_fmt(m['gain_margin_db'], 'dB'):>9s}")
+    if not s[f"closed_loop_stable_{GSC_KEYS[other]}"]:
+        lines.append(f"  note: with gsc_placement {other} the continuous closed loop is UNSTABLE here")
     lines.append("  where the loop is broken:")
     lines.extend(f"    {pt:18s} {m['description']}" for pt, m in s["margins"].items())
-    for key, title in (("w_limit", "full loop (controller + observer + plant), continuous"),
-                       ("w_limit_dob_only", "observer loop alone, continuous"),
-                       ("w_limit_pade1", "full loop, continuous, first-order Pade delay of eq. 35"),
-                       ("w_limit_discrete", "full loop, sampled at Ts (ZOH plant, Tustin filters)"),
-                       ("w_limit_discrete_dob_only", "observer loop alone, sampled at Ts")):
+    h = f"gsc_placement {head}"
+    for key, title in (("w_limit", f"{h}, full loop (controller + observer + plant), continuous"),
+                       (f"w_limit_{GSC_KEYS[other]}", f"other reading, gsc_placement {other}, full loop, continuous"),
+                       ("w_limit_dob_only", f"{h}, observer loop alone, continuous"),
+                       ("w_limit_pade1", f"{h}, full loop, continuous, first-order Pade delay of eq. 35"),
+                       ("w_limit_discrete", f"{h}, full loop, sampled at Ts (ZOH plant, Tustin filters)"),
+                       ("w_limit_discrete_dob_only", f"{h}, observer loop alone, sampled at Ts")):
         if key not in s:
             continue
         tab = s[key]
@@ -298,32 +345,39 @@ def _fmt(value, unit: str) -> str:
     return "inf" if value is None else f"{value:.2f} {unit}"
 
 
-def plot_w_limit(spec: core.DesignSpec, path: str, mass_points: int = 21, gains: str = "reduced") -> None:
-    """Draw Fig. 6: stability limit of w versus M/M_nominal for tau_d = 0..4 ms, saved as PNG."""
+def plot_w_limit(spec: core.DesignSpec, path: str, mass_points: int = 21, gains: str = "reduced",
+                 gsc_placement: int = DEFAULT_GSC_PLACEMENT) -> None:
+    """Draw Fig. 6: stability limit of w versus M/M_nominal for tau_d = 0..4 ms, saved as PNG.
+
+    Two panels, one per reading of Fig. 2, the ``gsc_placement`` one on the left; solid lines the full
+    loop, dashed the observer loop alone (continuous, exact dead time); dotted ``w = spec.w``.
+    """
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
     d = core.design(spec)
     ratios = np.linspace(1.0, 3.0, mass_points)
-    fig, ax = plt.subplots(figsize=(7, 4.5))
-    for k, td in enumerate((0, 1, 2, 3, 4)):
-        color = f"C{k}"
-        for loop, style in (("full", "-"), ("dob", "--")):
-            model = loop_model(d, td * 1e-3, gains=gains)
-            lim = [robust.w_limit(replace(model, M=r * spec.plant.M), loop) for r in ratios]
-            lim = [min(v, 10.0) for v in lim]  # unbounded -> off the top of the axes
-            ax.plot(ratios, lim, style, color=color,
-                    label=f"tau_d = {td} ms" if loop == "full" else None)
-    ax.axhline(spec.w, color="k", lw=0.8, ls=":")
-    ax.text(1.02, spec.w + 0.03, f"w = {spec.w:g}", fontsize=8)
-    ax.set_ylim(0, 3)
-    ax.set_xlim(1, 3)
-    ax.set_xlabel("M / M_nominal")
-    ax.set_ylabel("stability limit of w")
-    ax.set_title("Stability limit of w (solid: full loop, dashed: observer loop alone)", fontsize=10)
-    ax.grid(True, alpha=0.3)
-    ax.legend(fontsize=8)
+    fig, axes = plt.subplots(1, 2, figsize=(11, 4.5), sharey=True)
+    for ax, placement in zip(axes, (gsc_placement, 1 - gsc_placement)):
+        for k, td in enumerate((0, 1, 2, 3, 4)):
+            model = loop_model(d, td * 1e-3, gains=gains, gsc_placement=placement)
+            for loop, style in (("full", "-"), ("dob", "--")):
+                lim = [robust.w_limit(replace(model, M=r * spec.plant.M), loop) for r in ratios]
+                lim = [min(v, 10.0) for v in lim]  # unbounded -> off the top of the axes
+                ax.plot(ratios, lim, style, color=f"C{k}", label=f"tau_d = {td} ms" if loop == "full" else None)
+        ax.axhline(spec.w, color="k", lw=0.8, ls=":")
+        ax.text(1.02, spec.w + 0.03, f"w = {spec.w:g}", fontsize=8)
+        ax.set_ylim(0, 3)
+        ax.set_xlim(1, 3)
+        ax.set_xlabel("M / M_nominal")
+        where = "identifier only" if placement == 1 else "command branch"
+        ax.set_title(f"gsc_placement {placement}: G_sc on the {where}", fontsize=10)
+        ax.grid(True, alpha=0.3)
+    axes[0].set_ylabel("stability limit of w")
+    axes[0].legend(fontsize=8)
+    fig.suptitle("Stability limit of w (solid: full loop, dashed: observer loop alone; continuous, "
+                 f"exact dead time, {gains} PI gains)", fontsize=10)
     fig.tight_layout()
     fig.savefig(path, dpi=120)
     plt.close(fig)
@@ -332,9 +386,9 @@ def plot_w_limit(spec: core.DesignSpec, path: str, mass_points: int = 21, gains:
 def _execute(args: argparse.Namespace) -> int:
     try:
         spec = spec_from_args(args)
-        summary = design_summary(spec, tau_d=args.tau_d, gains=args.gains)
+        summary = design_summary(spec, tau_d=args.tau_d, gains=args.gains, gsc_placement=args.gsc_placement)
         if args.plot:
-            plot_w_limit(spec, args.plot, gains=args.gains)
+            plot_w_limit(spec, args.plot, gains=args.gains, gsc_placement=args.gsc_placement)
     except core.DesignError as exc:
         print(f"lpmsm: error: {exc}", file=sys.stderr)
         return 1
