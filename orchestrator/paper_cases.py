@@ -80,6 +80,7 @@ class Figure:
     title: str
     cases: tuple[str, ...]
     panels: tuple[tuple[tuple[str, str, str], ...], ...]
+    t_max: float = 0.25
 
 
 _STEP_PANELS = (

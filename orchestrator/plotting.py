@@ -26,7 +26,8 @@ _REFERENCES = {"plant.x": ("controller.x_cmd", "controller.x_ref")}
 
 
 def plot_results(results: Sequence[Result], out: Path | str, *, signals: Sequence[str] | None = None,
-                 labels: Sequence[str] | None = None, layout=None, title: str | None = None) -> Path:
+                 labels: Sequence[str] | None = None, layout=None, title: str | None = None,
+                 t_max: float | None = None) -> Path:
     """Draw ``results`` overlaid into the PNG ``out``; return its path.
 
     Parameters
@@ -41,6 +42,8 @@ def plot_results(results: Sequence[Result], out: Path | str, *, signals: Sequenc
         Panels as :data:`PAPER_LAYOUT` (columns of ``(signal, title, unit)``), instead of it.
     title : str, optional
         Figure title.
+    t_max : float, optional
+        Right end of the time axis in s (default: the whole run).
     """
     import matplotlib
 
@@ -84,6 +87,8 @@ def plot_results(results: Sequence[Result], out: Path | str, *, signals: Sequenc
             ax.grid(True, lw=0.3)
             ax.legend(fontsize=7, loc="best")
         axes[rows - 1][j].set_xlabel("time [s]")
+        if t_max is not None:
+            axes[rows - 1][j].set_xlim(0.0, t_max)
     if figure_title:
         fig.suptitle(figure_title, fontsize=11)
     fig.tight_layout()
