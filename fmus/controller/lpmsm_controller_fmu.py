@@ -1,7 +1,10 @@
 """pythonfmu slave ``TwoDofController``: the paper's discrete 2-DOF position controller.
 
 This script only declares the FMI variables and calls the pure model in
-``lpmsm_controller_model`` (shipped beside it, together with ``lpmsm_design``).
+``lpmsm_controller_model`` (shipped beside it, together with ``lpmsm_design``);
+the step guard (initialization errors, step check, retune, input check, logged refusals) is
+``SampledSlave`` of ``lpmsm_controller_slave``, this FMU's copy of
+``fmus/lpmsm_slave_common.py``.
 
 Timing contract: ``do_step(t, h)`` samples the inputs set before the call,
 computes that sample's outputs and holds them over ``[t, t+h]``; with a
@@ -15,16 +18,12 @@ and fmi2Discard rather than silently re-discretized.
 from __future__ import annotations
 
 import math
-from operator import attrgetter
 
-from pythonfmu import Boolean, DefaultExperiment, Fmi2Causality, Fmi2Initial, Fmi2Slave, \
-    Fmi2Variability, Real
-from pythonfmu.enums import Fmi2Status
+from pythonfmu import Boolean, DefaultExperiment, Fmi2Causality, Fmi2Initial, Fmi2Variability, Real
 
+import lpmsm_controller_slave as slave  # fmus/lpmsm_slave_common.py, shipped under this FMU's own name
 from lpmsm_controller_model import ControllerParams
 from lpmsm_controller_model import TwoDofController as ControllerModel
-
-_STEP_RTOL = 1e-6
 
 #: (name, description, variability) of every Real parameter, in ControllerParams' units.
 _REAL_PARAMETERS = (
@@ -43,13 +42,8 @@ _REAL_PARAMETERS = (
      Fmi2Variability.tunable),
 )
 
-#: Current values of every parameter, compared each step with those last applied to notice a parameter
-#: set during the run.  (Custom setter closures on the pythonfmu variables were tried first: with them the
-#: host interpreter crashed at exit in about half the runs when started without its site module.)
-_params_now = attrgetter(*(name for name, _, _ in _REAL_PARAMETERS), "adapt_ffc")
 
-
-class TwoDofController(Fmi2Slave):
+class TwoDofController(slave.SampledSlave):
     """Discrete 2-DOF position controller: reference model, realizable feedforward, position PI, velocity P."""
 
     author = "lpmsm-cosim project"
@@ -58,6 +52,9 @@ class TwoDofController(Fmi2Slave):
                    "feedforward G_fc (eq. 11, 36-37), position PI G_pc and P velocity controller, Tustin at Ts. "
                    "SI units; volts only at the sensors (Kx, Kv).")
     default_experiment = DefaultExperiment(start_time=0.0, stop_time=0.5, step_size=1e-3)
+    model_class = ControllerModel
+    parameter_names = (*(name for name, _, _ in _REAL_PARAMETERS), "adapt_ffc")
+    input_names = ("x_cmd", "x", "v", "dM_hat", "dD_hat")  # the order of ControllerModel.step's arguments
 
     def __init__(self, **kwargs):
         super().__init__(**kwargs)
@@ -73,9 +70,6 @@ class TwoDofController(Fmi2Slave):
         self.iq_c = 0.0
         self.x_ref = 0.0
         self.e_x = 0.0
-        self._model = None
-        self._applied = None  # parameter values the model was built or retuned with
-        self._error = None
 
         inp = dict(causality=Fmi2Causality.input, variability=Fmi2Variability.continuous)
         self.register_variable(Real("x_cmd", description="position command [m]", **inp))
@@ -100,47 +94,10 @@ class TwoDofController(Fmi2Slave):
         values = {name: float(getattr(self, name)) for name, _, _ in _REAL_PARAMETERS}
         return ControllerParams(adapt_ffc=bool(self.adapt_ffc), **values)
 
-    def _fail(self, reason: str) -> bool:
-        self.log(f"TwoDofController: {reason}", Fmi2Status.error)
-        return False
-
-    def exit_initialization_mode(self):
-        try:
-            self._model = ControllerModel(self._params())
-            self._applied = _params_now(self)
-            self._error = None
-            self._publish(commit=False)
-        except Exception as exc:  # reported here and again on every do_step (pythonfmu cannot return an error)
-            self._error = f"initialization failed: {exc}"
-            self._fail(self._error)
-
-    def _publish(self, *, commit: bool) -> str | None:
-        """Compute the current sample's outputs from the inputs; return a reason when refused."""
-        u = (self.x_cmd, self.x, self.v, self.dM_hat, self.dD_hat)
-        for name, value in zip(("x_cmd", "x", "v", "dM_hat", "dD_hat"), u):
-            if not math.isfinite(value):
-                return f"input {name} is not finite ({value!r})"
+    def _publish(self, u: tuple, *, commit: bool) -> str | None:
+        """Set the outputs of the sample with inputs ``u``; return a reason when refused."""
         iq_c, x_ref, e_x = self._model.step(*u, commit=commit)
         if not math.isfinite(iq_c):
             return f"output iq_c is not finite ({iq_c!r})"
         self.iq_c, self.x_ref, self.e_x = iq_c, x_ref, e_x
         return None
-
-    def do_step(self, current_time, step_size):
-        try:
-            if self._error is not None:
-                return self._fail(self._error)
-            Ts = self._model.params.Ts
-            if abs(step_size - Ts) > _STEP_RTOL * Ts:
-                return self._fail(f"communication step {step_size!r} s at t={current_time!r} s differs from "
-                                  f"the sample period Ts={Ts!r} s the filters are discretized for")
-            if _params_now(self) != self._applied:  # a parameter was set since the last step
-                self._model.retune(self._params())
-                self._applied = _params_now(self)
-            reason = self._publish(commit=True)
-            if reason is not None:
-                return self._fail(f"{reason} at t={current_time!r} s")
-            return True
-        except Exception as exc:
-            return self._fail(f"{type(exc).__name__}: {exc} at t={current_time!r} s")
-

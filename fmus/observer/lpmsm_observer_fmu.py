@@ -1,7 +1,9 @@
 """pythonfmu slave ``DisturbanceObserver``: robust disturbance observer, compensation and identifier.
 
 This script only declares the FMI variables and calls the pure model in
-``lpmsm_observer_model`` (shipped beside it).
+``lpmsm_observer_model`` (shipped beside it); the step guard (initialization
+errors, step check, retune, input check, logged refusals) is ``SampledSlave`` of
+``lpmsm_observer_slave``, this FMU's copy of ``fmus/lpmsm_slave_common.py``.
 
 Timing contract: ``do_step(t, h)`` samples the inputs set before the call,
 computes that sample's outputs (the observer equation and the compensation of
@@ -14,16 +16,13 @@ is refused with a logged reason and fmi2Discard.
 from __future__ import annotations
 
 import math
-from operator import attrgetter
 
-from pythonfmu import Boolean, DefaultExperiment, Fmi2Causality, Fmi2Initial, Fmi2Slave, \
-    Fmi2Variability, Integer, Real
-from pythonfmu.enums import Fmi2Status
+from pythonfmu import Boolean, DefaultExperiment, Fmi2Causality, Fmi2Initial, Fmi2Variability, Integer, Real
 
+import lpmsm_observer_slave as slave  # fmus/lpmsm_slave_common.py, shipped under this FMU's own name
 from lpmsm_observer_model import DisturbanceObserver as ObserverModel
 from lpmsm_observer_model import ObserverParams
 
-_STEP_RTOL = 1e-6
 _TUNABLE = Fmi2Variability.tunable
 _FIXED = Fmi2Variability.fixed
 
@@ -51,13 +50,9 @@ _PARAMETERS = (
      "wherever G_sc acts (0 = none)", _FIXED),
 )
 _CASTS = {Real: float, Integer: int, Boolean: bool}
-#: Current values of every parameter, compared each step with those last applied to notice a parameter
-#: set during the run.  (Custom setter closures on the pythonfmu variables were tried first: with them the
-#: host interpreter crashed at exit in about half the runs when started without its site module.)
-_params_now = attrgetter(*(name for name, *_ in _PARAMETERS))
 
 
-class DisturbanceObserver(Fmi2Slave):
+class DisturbanceObserver(slave.SampledSlave):
     """Disturbance observer with weighted compensation w(s) and RLS identifier of the mass and damping change."""
 
     author = "lpmsm-cosim project"
@@ -67,6 +62,9 @@ class DisturbanceObserver(Fmi2Slave):
                    "and RLS identifier of dM, dD from the integrated observer equation (eq. 38-41). Tustin at Ts; "
                    "SI units.")
     default_experiment = DefaultExperiment(start_time=0.0, stop_time=0.5, step_size=1e-3)
+    model_class = ObserverModel
+    parameter_names = tuple(name for name, *_ in _PARAMETERS)
+    input_names = ("iq_c", "v", "x")  # the order of ObserverModel.step's arguments
 
     def __init__(self, **kwargs):
         super().__init__(**kwargs)
@@ -82,9 +80,6 @@ class DisturbanceObserver(Fmi2Slave):
         self.eps_id = 0.0
         self.dM_hat = 0.0
         self.dD_hat = 0.0
-        self._model = None
-        self._applied = None  # parameter values the model was built or retuned with
-        self._error = None
 
         inp = dict(causality=Fmi2Causality.input, variability=Fmi2Variability.continuous)
         self.register_variable(Real("iq_c", description="controller current command [A]", **inp))
@@ -107,46 +102,10 @@ class DisturbanceObserver(Fmi2Slave):
     def _params(self) -> ObserverParams:
         return ObserverParams(**{name: _CASTS[kind](getattr(self, name)) for name, kind, *_ in _PARAMETERS})
 
-    def _fail(self, reason: str) -> bool:
-        self.log(f"DisturbanceObserver: {reason}", Fmi2Status.error)
-        return False
-
-    def exit_initialization_mode(self):
-        try:
-            self._model = ObserverModel(self._params())
-            self._applied = _params_now(self)
-            self._error = None
-            self._publish(commit=False)
-        except Exception as exc:  # reported here and again on every do_step (pythonfmu cannot return an error)
-            self._error = f"initialization failed: {exc}"
-            self._fail(self._error)
-
-    def _publish(self, *, commit: bool) -> str | None:
-        """Compute the current sample's outputs from the inputs; return a reason when refused."""
-        u = (self.iq_c, self.v, self.x)
-        for name, value in zip(("iq_c", "v", "x"), u):
-            if not math.isfinite(value):
-                return f"input {name} is not finite ({value!r})"
+    def _publish(self, u: tuple, *, commit: bool) -> str | None:
+        """Set the outputs of the sample with inputs ``u``; return a reason when refused."""
         y = self._model.step(*u, commit=commit)
         if not all(map(math.isfinite, y)):
             return f"non-finite output (iq_ref, iq_comp, eps_d, eps_id, dM_hat, dD_hat) = {y!r}"
         self.iq_ref, self.iq_comp, self.eps_d, self.eps_id, self.dM_hat, self.dD_hat = y
         return None
-
-    def do_step(self, current_time, step_size):
-        try:
-            if self._error is not None:
-                return self._fail(self._error)
-            Ts = self._model.params.Ts
-            if abs(step_size - Ts) > _STEP_RTOL * Ts:
-                return self._fail(f"communication step {step_size!r} s at t={current_time!r} s differs from "
-                                  f"the sample period Ts={Ts!r} s the filters are discretized for")
-            if _params_now(self) != self._applied:  # a parameter was set since the last step
-                self._model.retune(self._params())
-                self._applied = _params_now(self)
-            reason = self._publish(commit=True)
-            if reason is not None:
-                return self._fail(f"{reason} at t={current_time!r} s")
-            return True
-        except Exception as exc:
-            return self._fail(f"{type(exc).__name__}: {exc} at t={current_time!r} s")
