@@ -16,6 +16,7 @@ base scenarios first, in order, then the including file on top:
 from __future__ import annotations
 
 import copy
+import re
 from fractions import Fraction
 from pathlib import Path
 from typing import Any, Iterable
@@ -76,6 +77,17 @@ class _Problems:
             raise ScenarioError("\n".join(self.lines), problems=self.lines)
 
 
+class _Loader(yaml.SafeLoader):
+    """YAML 1.1 safe loader that also reads ``2e-4`` and ``1E3`` as floats (YAML 1.2 does; 1.1
+    wants a dot, so PyYAML would otherwise hand such numbers on as strings)."""
+
+
+_Loader.add_implicit_resolver(
+    "tag:yaml.org,2002:float",
+    re.compile(r"^[-+]?(?:[0-9][0-9_]*)(?:\.[0-9_]*)?[eE][-+]?[0-9]+$"),
+    list("-+0123456789"))
+
+
 def read_yaml(path: Path) -> Any:
     """Parse one YAML file; a syntax error becomes a one-line :class:`ScenarioError`."""
     try:
@@ -85,7 +97,7 @@ def read_yaml(path: Path) -> Any:
     except OSError as exc:
         raise ScenarioError(f"{path}: cannot read scenario file ({exc.strerror})") from None
     try:
-        return yaml.safe_load(text)
+        return yaml.load(text, Loader=_Loader)
     except yaml.YAMLError as exc:
         mark = getattr(exc, "problem_mark", None)
         where = f" at line {mark.line + 1}, column {mark.column + 1}" if mark else ""
@@ -173,7 +185,7 @@ def apply_overrides(data: dict, overrides: Iterable[str], problems: _Problems) -
             problems.add(where, f"no FMU named {unit!r} in the scenario{suggest(unit, fmus)}")
             continue
         try:
-            value = yaml.safe_load(text) if text.strip() else None
+            value = yaml.load(text, Loader=_Loader) if text.strip() else None
         except yaml.YAMLError:
             value = text
         if value is None or isinstance(value, (list, dict)):

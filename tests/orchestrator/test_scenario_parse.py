@@ -212,6 +212,19 @@ def test_overrides_set_start_values(tmp_path):
     assert dict(s.fmu("b").start) == {"quantize": True, "mode": "x"}
 
 
+def test_exponent_numbers_without_a_dot_are_floats(tmp_path):
+    # YAML 1.1 (PyYAML) would read 2e-4 as a string; users write it as a number.
+    s = parse_scenario(MINIMAL, source=tmp_path / "s.yaml", overrides=["a.tau=2e-4", "a.big=1E3", "b.mode=2e-3 s"])
+    assert dict(s.fmu("a").start) == {"tau": 2e-4, "big": 1000.0}
+    assert dict(s.fmu("b").start) == {"mode": "2e-3 s"}
+    path = write_scenario(tmp_path / "t.yaml", """
+stop_time: 0.01
+fmus:
+  a: {fmu: a.fmu, step: 1 ms, start: {tau: 2e-4}}
+""")
+    assert dict(load_scenario(path).fmu("a").start) == {"tau": 2e-4}
+
+
 def test_shipped_scenarios_parse():
     from conftest import SCENARIOS
 
