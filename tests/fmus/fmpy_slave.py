@@ -14,9 +14,12 @@ from fmpy.fmi2 import (FMU2Slave, fmi2CallbackAllocateMemoryTYPE, fmi2CallbackFr
 from fmpy.logging import addLoggerProxy
 from fmpy.fmi1 import FMICallException
 
-__all__ = ["Slave", "FMICallException", "unzip"]
+__all__ = ["Slave", "FMICallException", "unzip", "run_samples"]
 
 _UNZIPPED: dict[Path, str] = {}
+#: Every callback structure handed to fmpy's logger proxy, kept alive for the whole session:
+#: the proxy forwards to the last one registered and must never see a freed one.
+_CALLBACKS: list = []
 
 
 def unzip(fmu: Path) -> str:
@@ -52,6 +55,7 @@ class Slave:
         from fmpy.fmi2 import calloc, free
         self._callbacks.allocateMemory = fmi2CallbackAllocateMemoryTYPE(calloc)
         self._callbacks.freeMemory = fmi2CallbackFreeMemoryTYPE(free)
+        _CALLBACKS.append(self._callbacks)
         addLoggerProxy(byref(self._callbacks))
         self.fmu = FMU2Slave(guid=self.md.guid, unzipDirectory=unzip(fmu),
                              modelIdentifier=self.md.coSimulation.modelIdentifier, instanceName=name)
@@ -97,3 +101,25 @@ class Slave:
     def close(self) -> None:
         self.fmu.terminate()
         self.fmu.freeInstance()
+
+
+def run_samples(fmu: Path, inputs: dict, outs, start: dict | None = None, *, name: str = "inst",
+                Ts: float = 1e-3) -> dict:
+    """Step ``fmu`` once per sample at ``Ts``: inputs set before ``do_step(k Ts)``, ``outs`` read after it.
+
+    ``inputs`` maps variable names to equally long sequences; returns numpy arrays by output name.
+    """
+    import numpy as np
+
+    n = len(next(iter(inputs.values())))
+    s = Slave(fmu, start, name=name)
+    rec = {o: np.empty(n) for o in outs}
+    try:
+        for k in range(n):
+            s.set(**{key: float(val[k]) for key, val in inputs.items()})
+            s.step(k * Ts, Ts)
+            for o, value in zip(outs, s.get(*outs)):
+                rec[o][k] = value
+    finally:
+        s.close()
+    return rec

@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 from scipy import signal
 
-from fmpy_slave import FMICallException, Slave
+from fmpy_slave import FMICallException, Slave, run_samples
 from fmus.controller import lpmsm_design as design
 
 TS = 1e-3
@@ -29,19 +29,7 @@ def _drive(n: int, seed: int = 3) -> dict[str, np.ndarray]:
 
 def _run(fmu, inputs: dict[str, np.ndarray], start: dict | None = None, outs=("iq_c", "x_ref", "e_x"),
          name: str = "ctl") -> dict[str, np.ndarray]:
-    """Step the FMU once per sample; inputs set before do_step(k Ts), outputs read after it."""
-    n = len(next(iter(inputs.values())))
-    s = Slave(fmu, start, name=name)
-    rec = {o: np.empty(n) for o in outs}
-    try:
-        for k in range(n):
-            s.set(**{key: float(val[k]) for key, val in inputs.items()})
-            s.step(k * TS, TS)
-            for o, value in zip(outs, s.get(*outs)):
-                rec[o][k] = value
-    finally:
-        s.close()
-    return rec
+    return run_samples(fmu, inputs, outs, start, name=name, Ts=TS)
 
 
 def _reference(x_cmd, x, v, M=4.55, D=56.875, Kx=100.0, Kv=0.1):

@@ -12,7 +12,7 @@ import numpy as np
 import pytest
 from scipy import signal
 
-from fmpy_slave import FMICallException, Slave
+from fmpy_slave import FMICallException, Slave, run_samples
 
 TS = 1e-3
 M_NOM, D_NOM, KT, TAU = 4.55, 56.875, 35.44, 1e-3
@@ -29,18 +29,7 @@ def _inverse_model():
 
 
 def _run(fmu, inputs: dict[str, np.ndarray], start: dict | None = None) -> dict[str, np.ndarray]:
-    n = len(next(iter(inputs.values())))
-    s = Slave(fmu, start, name="obs")
-    rec = {o: np.empty(n) for o in OUTS}
-    try:
-        for k in range(n):
-            s.set(**{key: float(val[k]) for key, val in inputs.items()})
-            s.step(k * TS, TS)
-            for o, value in zip(OUTS, s.get(*OUTS)):
-                rec[o][k] = value
-    finally:
-        s.close()
-    return rec
+    return run_samples(fmu, inputs, OUTS, start, name="obs", Ts=TS)
 
 
 def _drive(n: int, amplitude: float = 2.0, seed: int = 7) -> dict[str, np.ndarray]:
