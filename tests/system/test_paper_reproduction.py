@@ -1,7 +1,7 @@
 """Issue 5 acceptance: the shipped scenarios, run by ``lpmsm report``, against the paper's published values.
 
-One session fixture runs the whole report (every case through the orchestrator, as a user
-runs it); the tests read its ``report.json``.  Tolerances are the issue's; where the paper's
+One module fixture runs the whole report through the CLI (``lpmsm report``, every case
+through the orchestrator, as a user runs it); the tests read its ``report.json``.  Tolerances are the issue's; where the paper's
 value is not reached the test says so as a strict xfail, and report.md explains the gap.
 """
 from __future__ import annotations
@@ -10,8 +10,8 @@ import json
 
 import pytest
 
+from orchestrator.cli import main
 from orchestrator.paper_cases import CASES, FIGURES
-from orchestrator.report import build_report
 
 TRUE_DM_SIM = 2 * 4.55          # Fig. 7: M = 3 x 4.55 kg
 TRUE_DM_EXP = 11.08             # Figs. 9-12: the added mass
@@ -22,7 +22,7 @@ EQ34_0P1CM_3M = 3 * EQ13_0P1CM                                  # 2.331 A, eq. (
 @pytest.fixture(scope="module")
 def report(tmp_path_factory, fmu_dir):
     out = tmp_path_factory.mktemp("report")
-    build_report(out, fmu_dir=fmu_dir, progress=lambda line: None)
+    assert main(["report", "--out", str(out), "--fmu-dir", str(fmu_dir)]) == 0
     return out, json.loads((out / "report.json").read_text())
 
 
