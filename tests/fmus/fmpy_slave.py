@@ -98,6 +98,20 @@ class Slave:
         """
         self.fmu.doStep(currentCommunicationPoint=t, communicationStepSize=h)
 
+    def refused_step(self, t: float, h: float) -> tuple[int, str]:
+        """A ``doStep`` that must fail: its FMI status and the instance's log messages, joined by ``' | '``.
+
+        Raises
+        ------
+        AssertionError
+            If the step succeeds.
+        """
+        try:
+            self.step(t, h)
+        except FMICallException as exc:
+            return exc.status, " | ".join(m[2] for m in self.messages)
+        raise AssertionError(f"doStep({t}, {h}) was expected to be refused but returned OK")
+
     def close(self) -> None:
         self.fmu.terminate()
         self.fmu.freeInstance()

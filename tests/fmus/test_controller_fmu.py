@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 from scipy import signal
 
-from fmpy_slave import FMICallException, Slave, run_samples
+from fmpy_slave import Slave, run_samples
 from fmus.controller import lpmsm_design as design
 
 TS = 1e-3
@@ -138,12 +138,6 @@ def test_output_is_the_sample_of_the_inputs_set_before_the_step(controller_fmu):
         s.close()
 
 
-def _refusal(slave: Slave, t: float, h: float) -> tuple[int, str]:
-    with pytest.raises(FMICallException) as info:
-        slave.step(t, h)
-    return info.value.status, " | ".join(m[2] for m in slave.messages)
-
-
 @pytest.mark.parametrize("start, at, event, h, expected", [
     ({}, 2, {"x": math.nan}, TS, "input x is not finite (nan) at t=0.002 s"),
     ({}, 2, {"dM_hat": math.inf}, TS, "input dM_hat is not finite (inf)"),
@@ -162,7 +156,7 @@ def test_errors_are_logged_discards(controller_fmu, start, at, event, h, expecte
             s.step(k * TS, TS)
         before = s.get("iq_c", "x_ref", "e_x")
         s.set(**event)
-        status, text = _refusal(s, at * TS, h)
+        status, text = s.refused_step(at * TS, h)
         assert status == DISCARD
         assert expected in text
         assert s.get("iq_c", "x_ref", "e_x") == before
@@ -180,7 +174,7 @@ def test_a_refused_step_leaves_the_state_untouched(controller_fmu):
             s.set(**{key: float(val[k]) for key, val in u.items()})
             if k == 10:
                 s.set(v=math.nan)
-                assert _refusal(s, k * TS, TS)[0] == DISCARD
+                assert s.refused_step(k * TS, TS)[0] == DISCARD
                 s.set(v=float(u["v"][k]))
             s.step(k * TS, TS)
         assert s.get("iq_c")[0] == clean["iq_c"][-1]

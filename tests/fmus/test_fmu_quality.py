@@ -15,7 +15,7 @@ import pytest
 from fmpy import read_model_description
 from fmpy.validation import validate_fmu
 
-from fmpy_slave import FMICallException, Slave
+from fmpy_slave import Slave
 
 NAMES = ["plant", "controller", "observer"]
 
@@ -228,13 +228,6 @@ def test_runs_in_a_non_python_host(fmu, c_host, isolated_site, tmp_path):
 DISCARD = 2
 
 
-def _refused(slave: Slave, t: float, h: float) -> tuple[int, str]:
-    with pytest.raises(FMICallException) as info:
-        slave.step(t, h)
-    text = " | ".join(m[2] for m in slave.messages)
-    return info.value.status, text
-
-
 @pytest.mark.parametrize("start, event, expected", [
     ({}, {"iq_ref": math.nan}, "non-finite input at t=0.003 s: iq_ref=nan A"),
     ({}, {"f_load": math.inf}, "f_load=inf N"),
@@ -255,7 +248,7 @@ def test_plant_errors_are_logged_discards(plant_fmu, start, event, expected):
         k = 0 if start else 3
         before = s.get("x", "v", "iq")
         s.set(**event)
-        status, text = _refused(s, k * h, h)
+        status, text = s.refused_step(k * h, h)
         assert status == DISCARD
         assert expected in text
         assert s.get("x", "v", "iq") == before
@@ -275,7 +268,7 @@ def test_plant_recovers_after_a_refused_step(plant_fmu):
             faulty.set(iq_ref=1.0)
             if k == 3:
                 faulty.set(M=-4.55)
-                assert _refused(faulty, k * h, h)[0] == DISCARD
+                assert faulty.refused_step(k * h, h)[0] == DISCARD
                 faulty.set(M=4.55)
             faulty.step(k * h, h)
         assert faulty.get("x", "v", "iq") == clean.get("x", "v", "iq")
@@ -288,7 +281,7 @@ def test_plant_refuses_a_communication_point_off_its_clock(plant_fmu):
     s = Slave(plant_fmu)
     try:
         s.step(0.0, 1e-3)
-        status, text = _refused(s, 0.5, 1e-3)
+        status, text = s.refused_step(0.5, 1e-3)
         assert status == DISCARD
         assert "communication point t=0.5 s does not continue the plant's time 0.001 s" in text
     finally:

@@ -12,7 +12,7 @@ import numpy as np
 import pytest
 from scipy import signal
 
-from fmpy_slave import FMICallException, Slave, run_samples
+from fmpy_slave import Slave, run_samples
 
 TS = 1e-3
 M_NOM, D_NOM, KT, TAU = 4.55, 56.875, 35.44, 1e-3
@@ -209,12 +209,6 @@ def test_identifier_equation_is_exact_with_gsc(controller_fmu, observer_fmu):
 
 # -- errors ------------------------------------------------------------------------------------
 
-def _refusal(slave: Slave, t: float, h: float) -> tuple[int, str]:
-    with pytest.raises(FMICallException) as info:
-        slave.step(t, h)
-    return info.value.status, " | ".join(m[2] for m in slave.messages)
-
-
 @pytest.mark.parametrize("start, at, event, h, expected", [
     ({}, 2, {"v": math.nan}, TS, "input v is not finite (nan) at t=0.002 s"),
     ({}, 2, {"iq_c": -math.inf}, TS, "input iq_c is not finite (-inf)"),
@@ -232,7 +226,7 @@ def test_errors_are_logged_discards(observer_fmu, start, at, event, h, expected)
             s.step(k * TS, TS)
         before = s.get(*OUTS)
         s.set(**event)
-        status, text = _refusal(s, at * TS, h)
+        status, text = s.refused_step(at * TS, h)
         assert status == DISCARD
         assert expected in text
         assert s.get(*OUTS) == before
