@@ -97,11 +97,7 @@ def _difference(ours: float, paper: float) -> tuple[str, float | None]:
 
 def _shown(metric: str, value: float, unit: str) -> tuple[str, str]:
     """Value and unit as the report shows them (the paper's unit where it has one)."""
-    kind = metric if metric in PAPER_UNITS else None
-    if kind is None:
-        for k in PAPER_UNITS:
-            if metric.startswith(k):
-                kind = k
+    kind = next((k for k in PAPER_UNITS if metric.startswith(k)), None)
     if kind is not None:
         label, factor = PAPER_UNITS[kind]
         return f"{value * factor:.4g}", label
