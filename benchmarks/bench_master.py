@@ -29,8 +29,8 @@ sys.path.insert(0, str(REPO / "tests" / "orchestrator"))
 
 from conftest import build_c_plant, build_probe  # noqa: E402  (test helpers that build the FMUs)
 
-from orchestrator.fmu_unit import FmuUnit, describe  # noqa: E402
-from orchestrator.master import Drive, Master, Plan  # noqa: E402
+from lpmsm.orchestrator.fmu_unit import FmuUnit, describe  # noqa: E402
+from lpmsm.orchestrator.master import Drive, Master, Plan  # noqa: E402
 
 
 REPEAT = 5
@@ -117,7 +117,7 @@ def main(argv: list[str] | None = None) -> int:
             report(f"master, {label}", n, best(master_fmu, path, inp, outs, n))
         report("master, mock unit (scheduling overhead only)", n, best(master_mock, n))
 
-        from orchestrator.runner import run_scenario
+        from lpmsm.orchestrator.runner import run_scenario
 
         runs = [run_scenario(REPO / "scenarios" / "fig3a-nominal-step.yaml", tmp / "fig3a", fmu_dir=tmp / "fmus")
                 for _ in range(REPEAT)]

@@ -12,20 +12,29 @@ the observer).
 
 Builds run in a child interpreter, so building never imports FMU code into
 the caller's process.
+
+A built FMU ``<out>/<Model>.fmu`` is stamped with the sha256 of everything it is
+built from (:func:`source_digest`) in ``<out>/<Model>.fmu.sources``: it is stale
+when that stamp differs, so one cache folder serves any install and any
+checkout.  Each build writes a temporary file and renames it into place, so
+processes building the same FMU at once never see a partial file.
 """
 from __future__ import annotations
 
+import hashlib
 import json
+import os
 import subprocess
 import sys
+import tempfile
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
 
-__all__ = ["FmuSource", "BUILTIN", "DEFAULT_OUT", "fmu_path", "is_stale", "build", "ensure_built", "build_all"]
+__all__ = ["FmuSource", "BUILTIN", "fmu_path", "source_digest", "is_stale", "build", "ensure_built", "build_all"]
 
 HERE = Path(__file__).resolve().parent
-DEFAULT_OUT = Path("build") / "fmus"
+STAMP_SUFFIX = ".sources"
 
 
 @dataclass(frozen=True, slots=True, kw_only=True)
@@ -115,18 +124,39 @@ def _source(name: str) -> FmuSource:
         raise ValueError(f"unknown built-in FMU {name!r}; expected one of {sorted(BUILTIN)}") from None
 
 
-def fmu_path(name: str, out_dir: Path | str = DEFAULT_OUT) -> Path:
+def fmu_path(name: str, out_dir: Path | str) -> Path:
     """Path of the built FMU file of built-in FMU ``name`` in ``out_dir``."""
     return Path(out_dir) / f"{_source(name).model}.fmu"
 
 
-def is_stale(name: str, out_dir: Path | str = DEFAULT_OUT) -> bool:
-    """True when the FMU is missing or older than any of its sources."""
+def source_digest(name: str) -> str:
+    """sha256 of what FMU ``name`` is built from: pythonfmu's version, module names and file contents."""
+    from importlib.metadata import version
+
+    src = _source(name)
+    h = hashlib.sha256(f"pythonfmu {version('pythonfmu')}\n{src.model}\n".encode())
+    shipped = [(src.script.name, src.script), *((p.name, p) for p in src.project_files),
+               *((f"{m}.py", p) for m, p in src.shared.items()),
+               *((f"documentation/{p.relative_to(src.documentation)}", p)
+                 for p in sorted(src.documentation.rglob("*")) if p.is_file())]
+    for shipped_as, path in shipped:
+        data = path.read_bytes()
+        h.update(f"{shipped_as}\n{len(data)}\n".encode())
+        h.update(data)
+    return h.hexdigest()
+
+
+def _stamp(target: Path) -> Path:
+    return target.with_name(target.name + STAMP_SUFFIX)
+
+
+def is_stale(name: str, out_dir: Path | str) -> bool:
+    """True when the FMU is missing or was built from other sources than the current ones."""
     target = fmu_path(name, out_dir)
-    if not target.exists():
+    try:
+        return not target.is_file() or _stamp(target).read_text().strip() != source_digest(name)
+    except OSError:
         return True
-    built = target.stat().st_mtime
-    return any(p.stat().st_mtime > built for p in _source(name).sources())
 
 
 # Run in the child interpreter.  Shared modules are copied under their FMU-specific names into a
@@ -147,7 +177,7 @@ with tempfile.TemporaryDirectory(prefix="lpmsm_shared_") as tmp:
 """
 
 
-def build(name: str, out_dir: Path | str = DEFAULT_OUT) -> Path:
+def build(name: str, out_dir: Path | str) -> Path:
     """Build built-in FMU ``name`` into ``out_dir`` and return the FMU's path.
 
     Raises
@@ -158,21 +188,36 @@ def build(name: str, out_dir: Path | str = DEFAULT_OUT) -> Path:
     src = _source(name)
     target = fmu_path(name, out_dir)
     target.parent.mkdir(parents=True, exist_ok=True)
-    job = {"script": str(src.script), "dest": str(target), "docs": str(src.documentation),
-           "files": [str(p) for p in src.project_files], "shared": {k: str(p) for k, p in src.shared.items()}}
-    cmd = [sys.executable, "-c", _BUILD_CODE, json.dumps(job)]
-    proc = subprocess.run(cmd, capture_output=True, text=True)
-    if proc.returncode != 0 or not target.exists():
-        lines = (proc.stderr or proc.stdout).strip().splitlines() or ["no output"]
-        raise RuntimeError(f"building FMU {name!r} ({src.script.name}) failed: {lines[-1]}")
+    digest = source_digest(name)
+    fd, tmp = tempfile.mkstemp(prefix=f".{src.model}-", suffix=".fmu", dir=target.parent)
+    os.close(fd)
+    try:
+        job = {"script": str(src.script), "dest": tmp, "docs": str(src.documentation),
+               "files": [str(p) for p in src.project_files], "shared": {k: str(p) for k, p in src.shared.items()}}
+        cmd = [sys.executable, "-c", _BUILD_CODE, json.dumps(job)]
+        proc = subprocess.run(cmd, capture_output=True, text=True)
+        if proc.returncode != 0 or not Path(tmp).stat().st_size:
+            lines = (proc.stderr or proc.stdout).strip().splitlines() or ["no output"]
+            raise RuntimeError(f"building FMU {name!r} ({src.script.name}) failed: {lines[-1]}")
+        os.replace(tmp, target)
+        _write_atomic(_stamp(target), digest + "\n")
+    finally:
+        Path(tmp).unlink(missing_ok=True)
     return target
 
 
-def ensure_built(name: str, out_dir: Path | str = DEFAULT_OUT) -> Path:
-    """Return the path of FMU ``name``, building it first if missing or stale."""
+def _write_atomic(path: Path, text: str) -> None:
+    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}-", dir=path.parent)
+    with os.fdopen(fd, "w") as f:
+        f.write(text)
+    os.replace(tmp, path)
+
+
+def ensure_built(name: str, out_dir: Path | str) -> Path:
+    """Return the path of FMU ``name`` in ``out_dir``, building it first if missing or stale."""
     return build(name, out_dir) if is_stale(name, out_dir) else fmu_path(name, out_dir)
 
 
-def build_all(out_dir: Path | str = DEFAULT_OUT, *, force: bool = True) -> dict[str, Path]:
+def build_all(out_dir: Path | str, *, force: bool = True) -> dict[str, Path]:
     """Build every built-in FMU (only stale ones unless ``force``); return name -> path."""
     return {name: (build(name, out_dir) if force else ensure_built(name, out_dir)) for name in BUILTIN}

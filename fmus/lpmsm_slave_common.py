@@ -2,7 +2,7 @@
 
 One source file, shipped into each FMU that uses it under a module name of
 that FMU's own (``lpmsm_controller_slave``, ``lpmsm_observer_slave``; see
-``FmuSource.shared`` in :mod:`fmus.build`): pythonfmu FMUs share the host
+``FmuSource.shared`` in :mod:`lpmsm.fmus.build`): pythonfmu FMUs share the host
 interpreter's ``sys.modules``, so two FMUs shipping a module of the same name
 would run each other's copy.  Numpy-free; needs only pythonfmu.
 

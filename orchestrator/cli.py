@@ -1,8 +1,8 @@
 """The ``lpmsm`` command line.
 
-Each subcommand lives in its own module of :mod:`orchestrator.commands` and
-registers itself through ``register(subparsers)``, setting ``execute`` with
-``set_defaults``.  This module only finds those modules, parses and dispatches;
+Each subcommand lives in its own module, of :mod:`lpmsm.orchestrator.commands` or
+named by an installed plug-in (:mod:`lpmsm.orchestrator.plugins`), and registers
+itself through ``register(subparsers)``, setting ``execute`` with ``set_defaults``.  This module only finds those modules, parses and dispatches;
 the work is done by library functions that are also usable from Python.
 """
 from __future__ import annotations
@@ -12,8 +12,8 @@ import importlib
 import pkgutil
 import sys
 
-from orchestrator import commands
-from orchestrator.errors import CosimError
+from lpmsm.orchestrator import commands, plugins
+from lpmsm.orchestrator.errors import CosimError
 
 __all__ = ["main", "build_parser"]
 
@@ -25,9 +25,10 @@ def build_parser() -> argparse.ArgumentParser:
         description="Co-simulation of the Su & Liaw LPMSM adaptive positioning drive.",
     )
     subparsers = parser.add_subparsers(title="commands", metavar="COMMAND")
-    for info in sorted(pkgutil.iter_modules(commands.__path__), key=lambda m: m.name):
-        module = importlib.import_module(f"{commands.__name__}.{info.name}")
-        module.register(subparsers)
+    names = [f"{commands.__name__}.{m.name}" for m in pkgutil.iter_modules(commands.__path__)]
+    names += [name for p in plugins.plugins() for name in p.commands]
+    for name in sorted(names, key=lambda n: n.rpartition(".")[2]):
+        importlib.import_module(name).register(subparsers)
     return parser
 
 

@@ -1,4 +1,4 @@
-"""fmpy adapter: one FMI 2.0 or 3.0 co-simulation FMU behind the master's :class:`~orchestrator.master.Unit` protocol.
+"""fmpy adapter: one FMI 2.0 or 3.0 co-simulation FMU behind the master's :class:`~lpmsm.orchestrator.master.Unit` protocol.
 
 Two parts:
 
@@ -12,7 +12,7 @@ The fast path: value references are resolved and ctypes arrays allocated once in
 function pointers (``fmu._functions["fmi2SetReal"]``, bound with
 :func:`functools.partial`), so a step is three ctypes calls for an all-Real unit.
 Return codes are compared with ``> Warning`` inline; every status above Warning,
-from any call, becomes an :class:`~orchestrator.errors.FmuError` in one place,
+from any call, becomes an :class:`~lpmsm.orchestrator.errors.FmuError` in one place,
 :meth:`FmuUnit._fail`, carrying unit, function, status and time.  A non-finite
 Real output is found with one ``sum`` per step and reported by variable.
 """
@@ -30,7 +30,7 @@ from functools import partial
 from pathlib import Path
 from typing import Any, Sequence
 
-from orchestrator.errors import FmuError, ScenarioError
+from lpmsm.orchestrator.errors import FmuError, ScenarioError
 
 __all__ = ["VariableInfo", "FmuInfo", "describe", "FmuUnit", "KINDS", "STATUS"]
 

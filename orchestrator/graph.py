@@ -23,7 +23,7 @@ from __future__ import annotations
 
 from typing import Callable, Iterable, Sequence
 
-from orchestrator.errors import ScenarioError
+from lpmsm.orchestrator.errors import ScenarioError
 
 __all__ = ["AlgebraicLoopError", "find_algebraic_loop", "derive_order"]
 

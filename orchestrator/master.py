@@ -41,8 +41,8 @@ from dataclasses import dataclass, field
 from fractions import Fraction
 from typing import Any, Callable, Mapping, Protocol, Sequence
 
-from orchestrator.errors import TimingError
-from orchestrator.timebase import MAX_HYPERPERIOD, tick_time
+from lpmsm.orchestrator.errors import TimingError
+from lpmsm.orchestrator.timebase import MAX_HYPERPERIOD, tick_time
 
 __all__ = ["Unit", "Observer", "Link", "Drive", "Action", "Plan", "Master", "RunStats"]
 

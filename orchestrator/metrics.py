@@ -12,7 +12,7 @@ import math
 
 import numpy as np
 
-from orchestrator.scenario import MetricSpec
+from lpmsm.orchestrator.scenario import MetricSpec
 
 __all__ = ["tracking_error_2norm", "rise_time_90", "overshoot", "peak", "final", "max_dip", "dip_time",
            "restore_time", "compute", "metric_unit"]

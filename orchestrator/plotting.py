@@ -11,8 +11,8 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Sequence
 
-from orchestrator.errors import CosimError
-from orchestrator.results import Result
+from lpmsm.orchestrator.errors import CosimError
+from lpmsm.orchestrator.results import Result
 
 __all__ = ["PAPER_LAYOUT", "plot_results"]
 

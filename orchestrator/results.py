@@ -30,7 +30,7 @@ from typing import Any, Sequence
 import numpy as np
 import yaml
 
-from orchestrator.errors import CosimError
+from lpmsm.orchestrator.errors import CosimError
 
 __all__ = ["CsvRecorder", "Result", "load_result", "write_json", "write_scenario"]
 
@@ -104,7 +104,7 @@ class Result:
         try:
             return self.signals[name]
         except KeyError:
-            from orchestrator.errors import suggest
+            from lpmsm.orchestrator.errors import suggest
 
             raise CosimError(f"{self.path}: no recorded signal {name!r}{suggest(name, self.signals)}") from None
 

@@ -2,7 +2,7 @@
 
 This is the library entry point behind ``lpmsm run`` and ``lpmsm check``:
 
->>> from orchestrator.runner import run_scenario
+>>> from lpmsm.orchestrator.runner import run_scenario
 >>> run = run_scenario("scenarios/fig3a-nominal-step.yaml", "results/fig3a")  # doctest: +SKIP
 >>> run.metrics["rise_time_90"]["value"]                                       # doctest: +SKIP
 """
@@ -10,24 +10,24 @@ from __future__ import annotations
 
 import datetime as _dt
 import importlib.metadata
-import os
 import platform
 import sys
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Callable, Iterable
 
-from orchestrator import metrics as _metrics
-from orchestrator.errors import CosimError
-from orchestrator.fmu_unit import FmuInfo, FmuUnit, describe
-from orchestrator.master import Master, RunStats
-from orchestrator.results import METRICS, RUN, SCENARIO, SIGNALS, CsvRecorder, load_result, write_json, write_scenario
-from orchestrator.scenario import Scenario
-from orchestrator.scenario_parse import load_scenario
-from orchestrator.timebase import fmt_seconds
-from orchestrator.wiring import Setup, resolve_fmu_paths, wire
+from lpmsm.orchestrator import metrics as _metrics
+from lpmsm.orchestrator import plugins
+from lpmsm.orchestrator.errors import CosimError, ScenarioError
+from lpmsm.orchestrator.fmu_unit import FmuInfo, FmuUnit, describe
+from lpmsm.orchestrator.master import Master, RunStats
+from lpmsm.orchestrator.results import METRICS, RUN, SCENARIO, SIGNALS, CsvRecorder, load_result, write_json, write_scenario
+from lpmsm.orchestrator.scenario import Scenario
+from lpmsm.orchestrator.scenario_parse import load_scenario
+from lpmsm.orchestrator.timebase import fmt_seconds
+from lpmsm.orchestrator.wiring import Setup, wire
 
-__all__ = ["RunResult", "default_fmu_dir", "prepare", "run_scenario", "version"]
+__all__ = ["RunResult", "prepare", "resolve_fmu_paths", "run_scenario", "version"]
 
 
 def version() -> str:
@@ -38,12 +38,21 @@ def version() -> str:
         return "unknown"
 
 
-def default_fmu_dir() -> Path:
-    """Where built-in FMUs are built: ``$LPMSM_FMU_DIR``, else ``build/fmus`` in the project checkout."""
-    env = os.environ.get("LPMSM_FMU_DIR")
-    if env:
-        return Path(env)
-    return Path(__file__).resolve().parents[1] / "build" / "fmus"
+def resolve_fmu_paths(scenario: Scenario, fmu_dir: Path | str | None = None) -> dict[str, Path]:
+    """FMU file of each instance; built-in FMUs are provided by their plug-in into ``fmu_dir``
+    (default :func:`lpmsm.orchestrator.plugins.default_fmu_dir`)."""
+    paths = {}
+    for spec in scenario.fmus:
+        if spec.builtin:
+            try:
+                paths[spec.name] = plugins.provide_fmu(spec.source, fmu_dir)
+            except CosimError as exc:
+                raise ScenarioError(f"{scenario.source}: fmus.{spec.name}.fmu: {exc}") from None
+        else:
+            if spec.path is None or not spec.path.is_file():
+                raise ScenarioError(f"{scenario.source}: fmus.{spec.name}.fmu: FMU file {spec.path} not found")
+            paths[spec.name] = spec.path
+    return paths
 
 
 @dataclass(frozen=True, slots=True, kw_only=True)
@@ -61,7 +70,7 @@ def prepare(scenario: Scenario | Path | str, *, overrides: Iterable[str] = (),
     """Load (if a path), resolve the FMU files (building built-ins) and check the scenario."""
     if not isinstance(scenario, Scenario):
         scenario = load_scenario(scenario, overrides)
-    paths = resolve_fmu_paths(scenario, fmu_dir or default_fmu_dir())
+    paths = resolve_fmu_paths(scenario, fmu_dir)
     infos: dict[str, FmuInfo] = {}
     problems = []
     for spec in scenario.fmus:
@@ -70,8 +79,6 @@ def prepare(scenario: Scenario | Path | str, *, overrides: Iterable[str] = (),
         except CosimError as exc:
             problems.append(f"{scenario.source}: fmus.{spec.name}.fmu: {exc}")
     if problems:
-        from orchestrator.errors import ScenarioError
-
         raise ScenarioError("\n".join(problems), problems=problems)
     return wire(scenario, infos)
 
@@ -97,7 +104,7 @@ def run_scenario(scenario: Scenario | Path | str, out_dir: Path | str | None = N
     overrides : iterable of str
         ``fmu.var=value`` start-value overrides (only when ``scenario`` is a path).
     fmu_dir : path, optional
-        Build folder of the built-in FMUs (default :func:`default_fmu_dir`).
+        Cache folder of the built-in FMUs (default :func:`lpmsm.orchestrator.plugins.default_fmu_dir`).
     progress : callable, optional
         Called with the fraction done about once a second.
 

@@ -1,6 +1,6 @@
 """A scenario as plain data: frozen records, no parsing, no FMI.
 
-:mod:`orchestrator.scenario_parse` builds these from YAML; :mod:`orchestrator.wiring`
+:mod:`lpmsm.orchestrator.scenario_parse` builds these from YAML; :mod:`lpmsm.orchestrator.wiring`
 checks them against the FMUs' model descriptions and turns them into the
 scheduler's plan.  Durations are exact :class:`fractions.Fraction` seconds.
 """
@@ -162,7 +162,7 @@ class RecordSpec:
 
 @dataclass(frozen=True, slots=True, kw_only=True)
 class MetricSpec:
-    """One metric of the recorded result; see :mod:`orchestrator.metrics` for the definitions.
+    """One metric of the recorded result; see :mod:`lpmsm.orchestrator.metrics` for the definitions.
 
     Parameters
     ----------

@@ -1,9 +1,9 @@
-"""Read a YAML scenario file into a :class:`~orchestrator.scenario.Scenario`.
+"""Read a YAML scenario file into a :class:`~lpmsm.orchestrator.scenario.Scenario`.
 
 The only module that knows the file format (documented in ``docs/scenarios.md``).
 Every key is checked; unknown keys are errors with the closest valid names;
 all problems are collected and raised together as one
-:class:`~orchestrator.errors.ScenarioError`, one line per problem naming the
+:class:`~lpmsm.orchestrator.errors.ScenarioError`, one line per problem naming the
 file and the key path.
 
 ``include`` (a path or a list of paths, relative to the including file) merges
@@ -23,12 +23,12 @@ from typing import Any, Iterable
 
 import yaml
 
-from fmus.build import BUILTIN
-from orchestrator.errors import ScenarioError, suggest
-from orchestrator.scenario import (ALGORITHMS, METRIC_KINDS, Connection, Constant, CsvSignal, EventSpec, FmuSpec,
+from lpmsm.orchestrator import plugins
+from lpmsm.orchestrator.errors import ScenarioError, suggest
+from lpmsm.orchestrator.scenario import (ALGORITHMS, METRIC_KINDS, Connection, Constant, CsvSignal, EventSpec, FmuSpec,
                                    InputSpec, MasterSpec, MetricSpec, Ramp, RecordSpec, Scenario, Sine, Step, Table,
                                    VarRef)
-from orchestrator.timebase import parse_duration
+from lpmsm.orchestrator.timebase import parse_duration
 
 __all__ = ["load_scenario", "parse_scenario", "merge", "apply_overrides", "read_yaml"]
 
@@ -199,14 +199,14 @@ def apply_overrides(data: dict, overrides: Iterable[str], problems: _Problems) -
 
 
 def load_scenario(path: Path | str, overrides: Iterable[str] = ()) -> Scenario:
-    """Read scenario file ``path`` (with its includes) and ``--set`` overrides into a :class:`Scenario`.
+    """Read scenario ``path`` (a file, or a plug-in's scenario name) with its includes and ``--set`` overrides.
 
     Raises
     ------
     ScenarioError
         With every problem found, one line each.
     """
-    path = Path(path).resolve()
+    path = plugins.find_scenario(path).resolve()
     data, origins = _load_merged(path)
     problems = _Problems(origins, str(path))
     data = apply_overrides(data, overrides, problems)
@@ -349,18 +349,19 @@ def _fmus(node: Any, source: Path, problems: _Problems) -> list[FmuSpec]:
             continue
         spec = _keys(spec, path, FMU_KEYS, problems, required=("fmu", "step"))
         fmu = spec.get("fmu")
+        builtin_names = plugins.builtin_fmus()
         builtin = False
         fmu_file = None
         if not isinstance(fmu, str) or not fmu:
             if "fmu" in spec:
-                problems.add((*path, "fmu"), f"expected a built-in FMU name ({', '.join(BUILTIN)}) or a path to an .fmu file, got {_kind(fmu)}")
+                problems.add((*path, "fmu"), f"expected a built-in FMU name ({', '.join(builtin_names) or 'none installed'}) or a path to an .fmu file, got {_kind(fmu)}")
             fmu = ""
-        elif fmu in BUILTIN:
+        elif fmu in builtin_names:
             builtin = True
         else:
             fmu_file = (source.parent / fmu).resolve()
             if not fmu.endswith(".fmu"):
-                problems.add((*path, "fmu"), f"{fmu!r} is neither a built-in FMU ({', '.join(BUILTIN)}) nor an .fmu file path{suggest(fmu, BUILTIN)}")
+                problems.add((*path, "fmu"), f"{fmu!r} is neither a built-in FMU ({', '.join(builtin_names) or 'none installed'}) nor an .fmu file path{suggest(fmu, builtin_names)}")
         step = Fraction(0)
         if "step" in spec:
             try:

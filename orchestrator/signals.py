@@ -11,8 +11,8 @@ import csv
 import math
 from typing import Callable
 
-from orchestrator.errors import ScenarioError
-from orchestrator.scenario import Constant, CsvSignal, Ramp, SignalSpec, Sine, Step, Table
+from lpmsm.orchestrator.errors import ScenarioError
+from lpmsm.orchestrator.scenario import Constant, CsvSignal, Ramp, SignalSpec, Sine, Step, Table
 
 __all__ = ["make_signal", "read_csv_signal"]
 
@@ -70,7 +70,7 @@ def read_csv_signal(spec: CsvSignal) -> tuple[tuple[float, ...], tuple[float, ..
     ScenarioError
         Missing column (with the closest names), non-numeric cell, or times not increasing.
     """
-    from orchestrator.errors import suggest
+    from lpmsm.orchestrator.errors import suggest
 
     with open(spec.path, newline="", encoding="utf-8") as fh:
         reader = csv.reader(fh)

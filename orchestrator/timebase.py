@@ -12,7 +12,7 @@ import math
 import re
 from fractions import Fraction
 
-from orchestrator.errors import ScenarioError, TimingError
+from lpmsm.orchestrator.errors import ScenarioError, TimingError
 
 __all__ = ["REL_TOL", "MAX_HYPERPERIOD", "parse_duration", "simplest_within", "snap",
            "gcd_all", "to_ticks", "fmt_seconds", "tick_time"]

@@ -1,8 +1,8 @@
 """Check a scenario against the FMUs' model descriptions and turn it into the master's plan.
 
-Input: a :class:`~orchestrator.scenario.Scenario` and one
-:class:`~orchestrator.fmu_unit.FmuInfo` per instance (plain data, nothing
-instantiated).  Output: a :class:`Setup` holding the :class:`~orchestrator.master.Plan`
+Input: a :class:`~lpmsm.orchestrator.scenario.Scenario` and one
+:class:`~lpmsm.orchestrator.fmu_unit.FmuInfo` per instance (plain data, nothing
+instantiated).  Output: a :class:`Setup` holding the :class:`~lpmsm.orchestrator.master.Plan`
 in ticks.  Every problem is collected and reported with the file and key path:
 unknown variables (with the closest names), a connection from an input or to an
 output, type mismatches, start values or events on variables that cannot take them,
@@ -15,15 +15,15 @@ from dataclasses import dataclass
 from fractions import Fraction
 from pathlib import Path
 
-from orchestrator.errors import ScenarioError, TimingError, suggest
-from orchestrator.fmu_unit import FmuInfo
-from orchestrator.graph import derive_order
-from orchestrator.master import Action, Drive, Link, Plan
-from orchestrator.scenario import Scenario, VarRef
-from orchestrator.signals import make_signal
-from orchestrator.timebase import MAX_HYPERPERIOD, fmt_seconds, gcd_all, to_ticks
+from lpmsm.orchestrator.errors import ScenarioError, TimingError, suggest
+from lpmsm.orchestrator.fmu_unit import FmuInfo
+from lpmsm.orchestrator.graph import derive_order
+from lpmsm.orchestrator.master import Action, Drive, Link, Plan
+from lpmsm.orchestrator.scenario import Scenario, VarRef
+from lpmsm.orchestrator.signals import make_signal
+from lpmsm.orchestrator.timebase import MAX_HYPERPERIOD, fmt_seconds, gcd_all, to_ticks
 
-__all__ = ["Setup", "wire", "resolve_fmu_paths"]
+__all__ = ["Setup", "wire"]
 
 
 @dataclass(frozen=True, slots=True, kw_only=True)
@@ -40,25 +40,6 @@ class Setup:
     plan: Plan
     order_source: str
     units: dict[str, str | None]
-
-
-def resolve_fmu_paths(scenario: Scenario, fmu_dir: Path | str) -> dict[str, Path]:
-    """FMU file of each instance; built-in FMUs are built into ``fmu_dir`` if missing or stale."""
-    from fmus import build as fmu_build
-
-    paths = {}
-    for spec in scenario.fmus:
-        if spec.builtin:
-            try:
-                paths[spec.name] = fmu_build.ensure_built(spec.source, fmu_dir)
-            except (RuntimeError, OSError) as exc:
-                raise ScenarioError(f"{scenario.source}: fmus.{spec.name}.fmu: cannot build built-in FMU "
-                                    f"{spec.source!r}: {exc}") from None
-        else:
-            if spec.path is None or not spec.path.is_file():
-                raise ScenarioError(f"{scenario.source}: fmus.{spec.name}.fmu: FMU file {spec.path} not found")
-            paths[spec.name] = spec.path
-    return paths
 
 
 class _Problems:

@@ -5,7 +5,7 @@ from pathlib import Path
 
 import pytest
 
-from fmus import build as fmu_build
+from lpmsm.fmus import build as fmu_build
 
 REPO = Path(__file__).resolve().parents[1]
 

@@ -3,8 +3,8 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from fmus import build as fmu_build
-from orchestrator.cli import main
+from lpmsm.fmus import build as fmu_build
+from lpmsm.orchestrator.cli import main
 
 
 def test_build_prints_the_three_fmu_paths(tmp_path, capsys):

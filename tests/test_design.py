@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 from scipy import signal
 
-from fmus.controller import lpmsm_design as core
+from lpmsm.fmus.controller import lpmsm_design as core
 
 
 @pytest.fixture(scope="module")
@@ -139,7 +139,7 @@ def test_overridden_tracking_spec_changes_everything():
 
 def test_only_the_correct_step_response_reproduces_published_gains():
     """Among the readings of the printed eq. (18)-(30), the correct step response is the one near eq. (31)."""
-    from fmus.controller import lpmsm_design_paper as readings
+    from lpmsm.paper import design_readings as readings
     r = readings.paper_readings()
 
     def distance(g):

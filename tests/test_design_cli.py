@@ -5,7 +5,7 @@ import json
 
 import pytest
 
-from orchestrator import cli
+from lpmsm.orchestrator import cli
 
 KEYS = ["Kvp", "mu_v", "mu_dr", "Iq_max_1cm", "c1", "d2", "Kpp_reduced", "Kpi_reduced", "Kpp_exact",
         "Kpi_exact", "dip_reduced_m", "restore_reduced_s", "dip_exact_m", "restore_exact_s",

@@ -1,4 +1,4 @@
-"""Robust-analysis tests (fmus/controller/lpmsm_design_robust.py) against independent references."""
+"""Robust-analysis tests (paper/design_robust.py) against independent references."""
 from __future__ import annotations
 
 import math
@@ -7,8 +7,8 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
-from fmus.controller import lpmsm_design as core
-from fmus.controller import lpmsm_design_robust as robust
+from lpmsm.fmus.controller import lpmsm_design as core
+from lpmsm.paper import design_robust as robust
 
 
 @pytest.fixture(scope="module")

@@ -3,7 +3,7 @@
 Pure Python (no FMI imports, no numpy in the per-sample path).  Shipped inside
 the controller FMU as the top-level module ``lpmsm_controller_model`` beside
 ``lpmsm_design``; importable in the project as
-``fmus.controller.lpmsm_controller_model``.
+``lpmsm.fmus.controller.lpmsm_controller_model``.
 
 The loop (SI inside, the paper's volt scaling only at the sensors)::
 

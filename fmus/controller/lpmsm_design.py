@@ -3,7 +3,7 @@
 Pure numpy/scipy module with no FMI imports.  It is used by the controller
 FMU (shipped inside it as the top-level module ``lpmsm_design``; the name is
 unique so that FMUs sharing one interpreter do not clash) and by the
-``lpmsm design`` command (imported as ``fmus.controller.lpmsm_design``).
+``lpmsm design`` command (imported as ``lpmsm.fmus.controller.lpmsm_design``).
 
 Units are SI: positions in m, velocities in m/s, currents in A, forces in N.
 The paper's volt scaling appears only at the sensors: ``Kx`` [V/m] turns a

@@ -2,7 +2,7 @@
 
 Pure Python (no FMI imports, no numpy in the per-sample path).  Shipped inside
 the observer FMU as the top-level module ``lpmsm_observer_model``; importable
-in the project as ``fmus.observer.lpmsm_observer_model``.
+in the project as ``lpmsm.fmus.observer.lpmsm_observer_model``.
 
 Continuous equations (Section IV-A), nominal ``M, D, Kt``::
 

@@ -3,7 +3,7 @@
 Numpy only (no scipy, no FMI imports).  Shipped inside the ``LpmsmPlant`` FMU as the
 top-level module ``lpmsm_plant_model`` (a name unique to this FMU, since FMUs
 share the host interpreter's ``sys.modules``); the project imports it as
-``fmus.plant.lpmsm_plant_model``.
+``lpmsm.fmus.plant.lpmsm_plant_model``.
 
 Model (SI units)
 ----------------

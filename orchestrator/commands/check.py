@@ -3,8 +3,9 @@ from __future__ import annotations
 
 import argparse
 
-from orchestrator.runner import prepare
-from orchestrator.timebase import fmt_seconds
+from lpmsm.orchestrator.commands import add_fmu_dir_option
+from lpmsm.orchestrator.runner import prepare
+from lpmsm.orchestrator.timebase import fmt_seconds
 
 __all__ = ["register", "execute"]
 
@@ -13,10 +14,10 @@ def register(subparsers) -> None:
     p = subparsers.add_parser("check", help="validate a scenario without running it",
                               description="Check a scenario file: every key, the FMU variables, types, timing "
                                           "and algebraic loops (built-in FMUs are built if missing).")
-    p.add_argument("scenario", help="scenario YAML file")
+    p.add_argument("scenario", help="scenario YAML file or shipped scenario name")
     p.add_argument("--set", dest="overrides", metavar="FMU.VAR=VALUE", action="append", default=[],
                    help="override a start value (repeatable)")
-    p.add_argument("--fmu-dir", metavar="DIR", help="build folder of the built-in FMUs")
+    add_fmu_dir_option(p)
     p.set_defaults(execute=execute)
 
 

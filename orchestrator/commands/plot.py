@@ -19,8 +19,8 @@ def register(subparsers) -> None:
 
 
 def execute(args: argparse.Namespace) -> int:
-    from orchestrator.plotting import plot_results
-    from orchestrator.results import load_result
+    from lpmsm.orchestrator.plotting import plot_results
+    from lpmsm.orchestrator.results import load_result
 
     results = [load_result(r) for r in args.results]
     path = plot_results(results, args.out, signals=args.signals, labels=args.labels)

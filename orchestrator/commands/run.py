@@ -5,7 +5,8 @@ import argparse
 import math
 import sys
 
-from orchestrator.runner import run_scenario
+from lpmsm.orchestrator.commands import add_fmu_dir_option
+from lpmsm.orchestrator.runner import run_scenario
 
 __all__ = ["register", "execute", "format_metrics"]
 
@@ -14,12 +15,11 @@ def register(subparsers) -> None:
     p = subparsers.add_parser("run", help="run a scenario and write its results directory",
                               description="Run a co-simulation scenario; write signals.csv, metrics.json, "
                                           "scenario.yaml and run.json into the results directory.")
-    p.add_argument("scenario", help="scenario YAML file")
+    p.add_argument("scenario", help="scenario YAML file or shipped scenario name (lpmsm scenarios)")
     p.add_argument("--out", metavar="DIR", help="results directory (default results/<scenario name>)")
     p.add_argument("--set", dest="overrides", metavar="FMU.VAR=VALUE", action="append", default=[],
                    help="override a start value (repeatable), e.g. --set plant.M=13.65")
-    p.add_argument("--fmu-dir", metavar="DIR", help="build folder of the built-in FMUs "
-                                                     "(default $LPMSM_FMU_DIR or build/fmus)")
+    add_fmu_dir_option(p)
     p.add_argument("--quiet", action="store_true", help="no progress line")
     p.set_defaults(execute=execute)
 

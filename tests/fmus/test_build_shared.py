@@ -6,7 +6,7 @@ from pathlib import Path
 
 import pytest
 
-from fmus import build as fmu_build
+from lpmsm.fmus import build as fmu_build
 
 SHARED = Path(fmu_build.__file__).resolve().with_name("lpmsm_slave_common.py")
 

@@ -9,8 +9,8 @@ import numpy as np
 import pytest
 from scipy import signal
 
-from fmus.controller import lpmsm_controller_model as model
-from fmus.controller.lpmsm_controller_model import ControllerFilters, ControllerParams, TwoDofController
+from lpmsm.fmus.controller import lpmsm_controller_model as model
+from lpmsm.fmus.controller.lpmsm_controller_model import ControllerFilters, ControllerParams, TwoDofController
 
 HERE = Path(model.__file__).resolve().parent
 

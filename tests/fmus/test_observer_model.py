@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 from scipy import signal
 
-from fmus.observer.lpmsm_observer_model import DisturbanceObserver, ObserverParams
+from lpmsm.fmus.observer.lpmsm_observer_model import DisturbanceObserver, ObserverParams
 
 
 def test_filter_coefficients_are_the_tustin_transforms():

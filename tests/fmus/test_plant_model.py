@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 from scipy.linalg import expm
 
-from fmus.plant import lpmsm_plant_model as pm
+from lpmsm.fmus.plant import lpmsm_plant_model as pm
 
 
 def test_default_electrical_parameters_cancel_the_pi_zero():

@@ -6,10 +6,10 @@ import json
 import numpy as np
 import pytest
 
-from orchestrator.cli import main
-from orchestrator.results import load_result
-from orchestrator.scenario import Constant, CsvSignal, Ramp, Sine, Step, Table
-from orchestrator.signals import make_signal
+from lpmsm.orchestrator.cli import main
+from lpmsm.orchestrator.results import load_result
+from lpmsm.orchestrator.scenario import Constant, CsvSignal, Ramp, Sine, Step, Table
+from lpmsm.orchestrator.signals import make_signal
 
 from conftest import write_scenario
 
@@ -71,7 +71,7 @@ def test_plot_overlays_runs(scenario, tmp_path, capsys):
 
 
 def test_paper_layout_plot(tmp_path):
-    from orchestrator.plotting import plot_results
+    from lpmsm.orchestrator.plotting import plot_results
 
     out = tmp_path / "r"
     out.mkdir()
@@ -102,7 +102,7 @@ def test_csv_signal(tmp_path):
     (tmp_path / "c.csv").write_text("time,x,y\n0,0,1\n0.1,1,2\n0.2,0,3\n")
     fn = make_signal(CsvSignal(path=tmp_path / "c.csv", column="x", time_column="time"))
     assert fn(0.05) == pytest.approx(0.5) and fn(0.3) == 0.0
-    from orchestrator.errors import ScenarioError
+    from lpmsm.orchestrator.errors import ScenarioError
 
     with pytest.raises(ScenarioError, match=r"c\.csv: no column 'z'"):
         make_signal(CsvSignal(path=tmp_path / "c.csv", column="z", time_column="time"))

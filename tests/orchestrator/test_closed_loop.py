@@ -7,8 +7,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from orchestrator.results import load_result
-from orchestrator.runner import run_scenario
+from lpmsm.orchestrator.results import load_result
+from lpmsm.orchestrator.runner import run_scenario
 
 from conftest import SCENARIOS
 

@@ -3,10 +3,10 @@ from __future__ import annotations
 
 import pytest
 
-from orchestrator.errors import FmuError
-from orchestrator.fmu_unit import describe
-from orchestrator.results import load_result
-from orchestrator.runner import run_scenario
+from lpmsm.orchestrator.errors import FmuError
+from lpmsm.orchestrator.fmu_unit import describe
+from lpmsm.orchestrator.results import load_result
+from lpmsm.orchestrator.runner import run_scenario
 
 from conftest import write_scenario
 

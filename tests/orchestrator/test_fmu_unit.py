@@ -5,8 +5,8 @@ import gc
 
 import pytest
 
-from orchestrator.errors import FmuError
-from orchestrator.fmu_unit import FmuUnit, describe
+from lpmsm.orchestrator.errors import FmuError
+from lpmsm.orchestrator.fmu_unit import FmuUnit, describe
 
 
 def test_log_messages_reach_their_own_instance_after_others_are_gone(c_plant_fmu):

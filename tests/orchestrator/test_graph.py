@@ -3,7 +3,7 @@ from __future__ import annotations
 
 import pytest
 
-from orchestrator.graph import AlgebraicLoopError, derive_order, find_algebraic_loop
+from lpmsm.orchestrator.graph import AlgebraicLoopError, derive_order, find_algebraic_loop
 
 # feedthrough tables: unit -> output -> inputs it depends on directly
 FT_ALL = {"ctrl": {"u": ("y",)}, "plant": {"y": ("u",)}}

@@ -5,8 +5,8 @@ from fractions import Fraction
 
 import pytest
 
-from orchestrator.errors import TimingError
-from orchestrator.master import Action, Drive, Link, Master, Plan
+from lpmsm.orchestrator.errors import TimingError
+from lpmsm.orchestrator.master import Action, Drive, Link, Master, Plan
 
 BASE = Fraction(1, 1000)
 

@@ -6,8 +6,8 @@ import math
 import numpy as np
 import pytest
 
-from orchestrator import metrics as M
-from orchestrator.scenario import MetricSpec, VarRef
+from lpmsm.orchestrator import metrics as M
+from lpmsm.orchestrator.scenario import MetricSpec, VarRef
 
 T = np.linspace(0.0, 1.0, 200001)
 TAU = 0.02

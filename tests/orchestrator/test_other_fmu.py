@@ -6,9 +6,9 @@ import shutil
 import numpy as np
 import pytest
 
-from orchestrator.errors import ScenarioError
-from orchestrator.results import load_result
-from orchestrator.runner import run_scenario
+from lpmsm.orchestrator.errors import ScenarioError
+from lpmsm.orchestrator.results import load_result
+from lpmsm.orchestrator.runner import run_scenario
 
 from conftest import SCENARIOS
 

@@ -8,8 +8,8 @@ from __future__ import annotations
 
 import pytest
 
-from orchestrator.results import load_result
-from orchestrator.runner import run_scenario
+from lpmsm.orchestrator.results import load_result
+from lpmsm.orchestrator.runner import run_scenario
 
 from conftest import write_scenario
 

@@ -6,9 +6,9 @@ import json
 
 import pytest
 
-from orchestrator.cli import main
-from orchestrator.errors import FmuError, ScenarioError, TimingError
-from orchestrator.runner import run_scenario
+from lpmsm.orchestrator.cli import main
+from lpmsm.orchestrator.errors import FmuError, ScenarioError, TimingError
+from lpmsm.orchestrator.runner import run_scenario
 
 from conftest import write_scenario
 
@@ -152,7 +152,7 @@ def test_c_fmu_without_variable_step_refuses_a_short_last_step(tmp_path, c_plant
 
 
 def test_interrupt_marks_the_run_incomplete(tmp_path, clock_fmu, echo_fmu, monkeypatch):
-    from orchestrator import master as master_mod
+    from lpmsm.orchestrator import master as master_mod
 
     path = probe_scenario(tmp_path, clock_fmu, echo_fmu, stop=3.0)
 
@@ -191,7 +191,7 @@ def _variant(src, dst, old, new):
     ("<ModelVariables>", "<ModelVariables", r"v\.fmu is not a readable FMU"),
 ])
 def test_unsupported_fmu_kinds(tmp_path, c_plant_fmu, old, new, message):
-    from orchestrator.fmu_unit import describe
+    from lpmsm.orchestrator.fmu_unit import describe
 
     with pytest.raises(ScenarioError, match=message):
         describe(_variant(c_plant_fmu, tmp_path / "v.fmu", old, new))

@@ -6,9 +6,9 @@ from fractions import Fraction
 import pytest
 import yaml
 
-from orchestrator.errors import ScenarioError
-from orchestrator.scenario import Constant, CsvSignal, Ramp, Sine, Step, Table, VarRef
-from orchestrator.scenario_parse import load_scenario, merge, parse_scenario
+from lpmsm.orchestrator.errors import ScenarioError
+from lpmsm.orchestrator.scenario import Constant, CsvSignal, Ramp, Sine, Step, Table, VarRef
+from lpmsm.orchestrator.scenario_parse import load_scenario, merge, parse_scenario
 
 from conftest import write_scenario
 

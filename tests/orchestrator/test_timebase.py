@@ -5,8 +5,8 @@ from fractions import Fraction
 
 import pytest
 
-from orchestrator.errors import ScenarioError, TimingError
-from orchestrator.timebase import fmt_seconds, gcd_all, parse_duration, snap, tick_time, to_ticks
+from lpmsm.orchestrator.errors import ScenarioError, TimingError
+from lpmsm.orchestrator.timebase import fmt_seconds, gcd_all, parse_duration, snap, tick_time, to_ticks
 
 
 @pytest.mark.parametrize("text, expected", [

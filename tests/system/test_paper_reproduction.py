@@ -10,8 +10,8 @@ import json
 
 import pytest
 
-from orchestrator.cli import main
-from orchestrator.paper_cases import CASES, FIGURES
+from lpmsm.orchestrator.cli import main
+from lpmsm.paper.cases import CASES, FIGURES
 
 TRUE_DM_SIM = 2 * 4.55          # Fig. 7: M = 3 x 4.55 kg
 TRUE_DM_EXP = 11.08             # Figs. 9-12: the added mass

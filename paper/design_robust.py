@@ -43,7 +43,7 @@ from dataclasses import dataclass, replace
 import numpy as np
 from scipy import optimize
 
-from fmus.controller.lpmsm_design import DesignError, PlantEstimate, tustin
+from lpmsm.fmus.controller.lpmsm_design import DesignError, PlantEstimate, tustin
 
 __all__ = [
     "LoopModel",

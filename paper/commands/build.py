@@ -1,14 +1,16 @@
 """Build the three FMUs (plant, controller, observer) and print their paths: ``lpmsm build [--out DIR]``.
 
-The work is done by :func:`fmus.build.build_all`; this module only parses the
-options and turns a failed build into a one-line :class:`~orchestrator.errors.FmuError`.
+The work is done by :func:`lpmsm.fmus.build.build_all`; this module only parses the
+options and turns a failed build into a one-line :class:`~lpmsm.orchestrator.errors.FmuError`.
 """
 from __future__ import annotations
 
 from pathlib import Path
 
-from fmus import build as fmu_build
-from orchestrator.errors import FmuError
+from lpmsm.fmus import build as fmu_build
+from lpmsm.orchestrator.commands import add_fmu_dir_option
+from lpmsm.orchestrator.errors import FmuError
+from lpmsm.orchestrator.plugins import default_fmu_dir
 
 __all__ = ["register", "build_fmus"]
 
@@ -17,21 +19,21 @@ def register(subparsers) -> None:
     """Add the ``build`` subcommand."""
     p = subparsers.add_parser("build", help="build the plant, controller and observer FMUs",
                               description=__doc__.split("\n\n")[0])
-    p.add_argument("--out", metavar="DIR", type=Path, default=fmu_build.DEFAULT_OUT,
-                   help=f"folder for the .fmu files (default {fmu_build.DEFAULT_OUT})")
+    add_fmu_dir_option(p, "--out")
     p.add_argument("--stale-only", action="store_true",
-                   help="rebuild only FMUs that are missing or older than their sources")
+                   help="rebuild only FMUs that are missing or built from other sources")
     p.set_defaults(execute=_execute)
 
 
-def build_fmus(out: Path | str = fmu_build.DEFAULT_OUT, *, stale_only: bool = False) -> dict[str, Path]:
-    """Build every built-in FMU into ``out``; return name -> path of the ``.fmu`` file.
+def build_fmus(out: Path | str | None = None, *, stale_only: bool = False) -> dict[str, Path]:
+    """Build every built-in FMU into ``out`` (default: the FMU cache); return name -> path of the ``.fmu`` file.
 
     Raises
     ------
     FmuError
         If pythonfmu fails for an FMU (the message names it and pythonfmu's last output line).
     """
+    out = Path(out) if out is not None else default_fmu_dir()
     try:
         return fmu_build.build_all(out, force=not stale_only)
     except RuntimeError as exc:
@@ -41,6 +43,6 @@ def build_fmus(out: Path | str = fmu_build.DEFAULT_OUT, *, stale_only: bool = Fa
 
 
 def _execute(args) -> int:
-    for name, path in build_fmus(args.out, stale_only=args.stale_only).items():
+    for name, path in build_fmus(args.fmu_dir, stale_only=args.stale_only).items():
         print(f"{name:<11} {path}")
     return 0

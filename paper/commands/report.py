@@ -6,19 +6,21 @@ import sys
 import time
 from pathlib import Path
 
+from lpmsm.orchestrator.commands import add_fmu_dir_option
+
 
 def register(subparsers) -> None:
     p = subparsers.add_parser("report", help="run every paper case and write report.md, report.json and figures",
                               description="Build the FMUs if needed, run every case of the paper through the "
                                           "orchestrator, and write report.md, report.json and PNG figures.")
     p.add_argument("--out", type=Path, default=Path("report"), help="output folder (default: report)")
-    p.add_argument("--fmu-dir", type=Path, default=None, help="build folder of the built-in FMUs")
+    add_fmu_dir_option(p)
     p.add_argument("--no-plots", action="store_true", help="skip the PNG figures")
     p.set_defaults(execute=execute)
 
 
 def execute(args: argparse.Namespace) -> int:
-    from orchestrator.report import build_report
+    from lpmsm.paper.report import build_report
 
     t0 = time.perf_counter()
     data = build_report(args.out, fmu_dir=args.fmu_dir, plots=not args.no_plots,

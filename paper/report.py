@@ -1,7 +1,7 @@
 """``lpmsm report``: run every published case through the orchestrator and set our numbers beside the paper's.
 
-Each case of :data:`orchestrator.paper_cases.CASES` is run with
-:func:`orchestrator.runner.run_scenario` into ``OUT/runs/<case id>``.  Then
+Each case of :data:`lpmsm.paper.cases.CASES` is run with
+:func:`lpmsm.orchestrator.runner.run_scenario` into ``OUT/runs/<case id>``.  Then
 
 * ``report.json``: one entry per case id with its metrics (SI units), the
   published values and the comparisons the acceptance criteria name;
@@ -17,15 +17,16 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Callable
 
-from fmus import build as fmu_build
-from orchestrator.errors import CosimError
-from orchestrator.paper_cases import CASES, FIGURES, PAPER_UNITS, Case
-from orchestrator.results import load_result, write_json
-from orchestrator.runner import default_fmu_dir, run_scenario
+from lpmsm.fmus import build as fmu_build
+from lpmsm.orchestrator.errors import CosimError
+from lpmsm.paper.cases import CASES, FIGURES, PAPER_UNITS, Case
+from lpmsm.orchestrator.results import load_result, write_json
+from lpmsm.orchestrator.plugins import default_fmu_dir
+from lpmsm.orchestrator.runner import run_scenario
+from lpmsm.paper.plugin import SCENARIO_DIR
 
 __all__ = ["SCENARIO_DIR", "CaseResult", "run_cases", "comparisons", "write_report", "build_report"]
 
-SCENARIO_DIR = Path(__file__).resolve().parents[1] / "scenarios"
 DISCUSS_ABOVE = 0.10
 
 
@@ -152,7 +153,7 @@ def write_report(out: Path, results: dict[str, CaseResult], *, plots: bool = Tru
     data["comparisons"] = checks
     write_json(out / "report.json", data)
     if plots:
-        from orchestrator.plotting import plot_results
+        from lpmsm.orchestrator.plotting import plot_results
 
         for fig in FIGURES:
             if set(fig.cases) <= results.keys():

@@ -1,6 +1,6 @@
 """``lpmsm design``: the Section III/IV design, checked against the paper's numbers.
 
-Parses options into a :class:`~fmus.controller.lpmsm_design.DesignSpec`, calls
+Parses options into a :class:`~lpmsm.fmus.controller.lpmsm_design.DesignSpec`, calls
 :func:`design_summary` (usable from Python) and prints a table or one JSON
 object.  ``--gsc-placement`` picks the reading of the missing Fig. 2 behind the
 headline robust numbers (the JSON holds both).  ``--plot PATH`` draws the
@@ -16,9 +16,9 @@ from dataclasses import replace
 
 import numpy as np
 
-from fmus.controller import lpmsm_design as core
-from fmus.controller import lpmsm_design_paper as readings
-from fmus.controller import lpmsm_design_robust as robust
+from lpmsm.fmus.controller import lpmsm_design as core
+from lpmsm.paper import design_readings as readings
+from lpmsm.paper import design_robust as robust
 
 __all__ = ["register", "design_summary", "paper_values", "tustin_error", "plot_w_limit"]
 

@@ -1,0 +1,1 @@
+"""The shipped scenarios (package data): YAML files addressable by name, e.g. ``lpmsm run fig7d-proposed``."""
