@@ -1,32 +1,49 @@
-"""Plots of results, in the layout of the paper's figures; the only module importing matplotlib.
+"""Plots of recorded results, runs overlaid; the only engine module importing matplotlib.
 
-Default layout (each panel drawn if its signal was recorded), as in the paper's
-Figs. 3 and 7: left column position (with command and reference-model output of
-the first run, dashed), velocity and current command; right column, when
-recorded, estimated disturbance current, compensation current and identified
-mass.  Several runs are overlaid, one labelled curve each.
+A layout is columns of :class:`Panel` (each drawn if its signal was recorded);
+applications name theirs in their plug-in (:attr:`lpmsm.orchestrator.plugins.Plugin.plot_layouts`).
+Without a layout or signals, every recorded signal gets a panel of its own.
 """
 from __future__ import annotations
 
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Sequence
 
 from lpmsm.orchestrator.errors import CosimError
 from lpmsm.orchestrator.results import Result
 
-__all__ = ["PAPER_LAYOUT", "plot_results"]
+__all__ = ["Panel", "Layout", "plot_results", "matching_layout"]
 
-PAPER_LAYOUT: tuple[tuple[tuple[str, str, str], ...], ...] = (
-    (("plant.x", "position", "m"), ("plant.v", "velocity", "m/s"), ("controller.iq_c", "current command", "A")),
-    (("observer.eps_d", "estimated disturbance current", "A"),
-     ("observer.iq_comp", "compensation current", "A"),
-     ("observer.dM_hat", "identified mass change", "kg")),
-)
-_REFERENCES = {"plant.x": ("controller.x_cmd", "controller.x_ref")}
+#: Panels drawn by default, at most, when neither signals nor a layout are given.
+MAX_DEFAULT_PANELS = 12
+
+
+@dataclass(frozen=True, slots=True, kw_only=True)
+class Panel:
+    """One panel: a recorded ``signal`` (``fmu.var``) with ``title`` and ``unit``; ``references``
+    are signals of the first run drawn dashed beside it (a command, a reference model)."""
+
+    signal: str
+    title: str
+    unit: str = ""
+    references: tuple[str, ...] = ()
+
+
+#: Columns of panels, left to right, each top to bottom.
+Layout = tuple[tuple[Panel, ...], ...]
+
+
+def matching_layout(result: Result, layouts) -> Layout | None:
+    """The first of ``layouts`` with at least one signal recorded in ``result``, else None."""
+    for layout in layouts:
+        if any(p.signal in result.signals for col in layout for p in col):
+            return layout
+    return None
 
 
 def plot_results(results: Sequence[Result], out: Path | str, *, signals: Sequence[str] | None = None,
-                 labels: Sequence[str] | None = None, layout=None, title: str | None = None,
+                 labels: Sequence[str] | None = None, layout: Layout | None = None, title: str | None = None,
                  t_max: float | None = None) -> Path:
     """Draw ``results`` overlaid into the PNG ``out``; return its path.
 
@@ -35,11 +52,12 @@ def plot_results(results: Sequence[Result], out: Path | str, *, signals: Sequenc
     results : sequence of Result
         Runs to overlay.
     signals : sequence of str, optional
-        Recorded column names, one panel each; default :data:`PAPER_LAYOUT`.
+        Recorded column names, one panel each (instead of ``layout``).
     labels : sequence of str, optional
         One curve label per run (default: the scenario names).
-    layout : sequence of columns, optional
-        Panels as :data:`PAPER_LAYOUT` (columns of ``(signal, title, unit)``), instead of it.
+    layout : Layout, optional
+        Columns of :class:`Panel`; default: every recorded signal, one panel each (at most
+        :data:`MAX_DEFAULT_PANELS`).
     title : str, optional
         Figure title.
     t_max : float, optional
@@ -57,15 +75,18 @@ def plot_results(results: Sequence[Result], out: Path | str, *, signals: Sequenc
         raise CosimError(f"plot: {len(labels)} labels for {len(results)} results")
     labels = list(labels) if labels else [r.label for r in results]
     first = results[0]
+    units = first.metadata.get("units", {})
     if signals:
         for s in signals:
             first[s]  # raises with the closest names
-        columns = [tuple((s, s, str(first.metadata.get("units", {}).get(s) or "")) for s in signals)]
-    else:
-        columns = [tuple(p for p in col if p[0] in first.signals) for col in (layout or PAPER_LAYOUT)]
-        columns = [c for c in columns if c]
+        columns = [tuple(Panel(signal=s, title=s, unit=str(units.get(s) or "")) for s in signals)]
+    elif layout is not None:
+        columns = [c for c in (tuple(p for p in col if p.signal in first.signals) for col in layout) if c]
         if not columns:
-            raise CosimError(f"{first.path}: none of the paper's signals were recorded; give --signals")
+            raise CosimError(f"{first.path}: none of the layout's signals were recorded; give --signals")
+    else:
+        names = list(first.signals)[:MAX_DEFAULT_PANELS]
+        columns = [tuple(Panel(signal=s, title=s, unit=str(units.get(s) or "")) for s in names)]
     rows = max(len(c) for c in columns)
     fig, axes = plt.subplots(rows, len(columns), figsize=(6.0 * len(columns), 2.4 * rows), squeeze=False,
                              sharex=True)
@@ -75,8 +96,9 @@ def plot_results(results: Sequence[Result], out: Path | str, *, signals: Sequenc
             if i >= len(col):
                 ax.set_visible(False)
                 continue
-            name, title, unit = col[i]
-            for ref, style in zip(_REFERENCES.get(name, ()) if not signals else (), (":", "--")):
+            panel = col[i]
+            name, title, unit = panel.signal, panel.title, panel.unit
+            for ref, style in zip(panel.references, (":", "--")):
                 if ref in first.signals:
                     ax.plot(first.time, first[ref], style, lw=0.9, color="0.4", label=f"{ref} ({labels[0]})")
             for res, label in zip(results, labels):

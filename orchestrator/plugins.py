@@ -48,12 +48,16 @@ class Plugin:
         Folder whose ``*.yaml`` files are scenarios addressable by their stem.
     commands : tuple of str
         Modules each defining ``register(subparsers)`` for a CLI subcommand.
+    plot_layouts : tuple of Layout
+        Default layouts of ``lpmsm plot`` (:class:`lpmsm.orchestrator.plotting.Panel` columns):
+        the first one with a signal recorded in the first run is drawn.
     """
 
     name: str
     fmus: Mapping[str, Callable[[Path], Path]] = field(default_factory=dict)
     scenarios: Path | None = None
     commands: tuple[str, ...] = ()
+    plot_layouts: tuple = ()
 
 
 _LOADED: list[Plugin] | None = None

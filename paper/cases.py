@@ -15,6 +15,10 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
+from lpmsm.orchestrator.plotting import Layout
+from lpmsm.paper.layouts import STEP_PANELS as _STEP_PANELS
+from lpmsm.paper.layouts import TRACKING_PANELS as _TRACKING_PANELS
+
 __all__ = ["Published", "Case", "Figure", "CASES", "FIGURES", "PAPER_UNITS", "case"]
 
 #: How the report shows a metric next to the paper: (unit label, factor from SI).
@@ -79,17 +83,10 @@ class Figure:
     id: str
     title: str
     cases: tuple[str, ...]
-    panels: tuple[tuple[tuple[str, str, str], ...], ...]
+    panels: Layout
     t_max: float = 0.25
 
 
-_STEP_PANELS = (
-    (("plant.x", "position", "m"), ("plant.v", "velocity", "m/s"), ("observer.iq_ref", "current command", "A")),
-    (("observer.eps_d", "estimated disturbance current", "A"), ("observer.iq_comp", "compensation current", "A"),
-     ("observer.dM_hat", "identified mass change", "kg")),
-)
-_TRACKING_PANELS = _STEP_PANELS[:1] + (
-    (("controller.e_x", "tracking error x_ref - x", "m"),) + _STEP_PANELS[1][1:],)
 
 _IQ34 = _M_NOM * 3 * 77.7944 ** 2 / (35.44 * 100.0) / 10.0          # eq. (34), 0.1 cm step at 3 M
 _PEAK_NOTE = ("eq. (34) is the peak of ideal model following at this mass, reached at t = 0; the sampled "

@@ -11,6 +11,7 @@ from pathlib import Path
 
 from lpmsm.fmus import build as fmu_build
 from lpmsm.orchestrator.plugins import Plugin
+from lpmsm.paper.layouts import PAPER_LAYOUT
 
 __all__ = ["PLUGIN", "SCENARIO_DIR"]
 
@@ -22,4 +23,5 @@ PLUGIN = Plugin(
     fmus={name: partial(fmu_build.ensure_built, name) for name in fmu_build.BUILTIN},
     scenarios=SCENARIO_DIR,
     commands=("lpmsm.paper.commands.build", "lpmsm.paper.commands.design", "lpmsm.paper.commands.report"),
+    plot_layouts=(PAPER_LAYOUT,),
 )

@@ -70,8 +70,7 @@ def test_plot_overlays_runs(scenario, tmp_path, capsys):
     assert "no recorded signal 'echo.yy'; did you mean 'echo.y'?" in capsys.readouterr().err
 
 
-def test_paper_layout_plot(tmp_path):
-    from lpmsm.orchestrator.plotting import plot_results
+def test_paper_layout_plot(tmp_path, capsys):
 
     out = tmp_path / "r"
     out.mkdir()
@@ -80,8 +79,15 @@ def test_paper_layout_plot(tmp_path):
             "observer.iq_comp", "observer.dM_hat"]
     data = np.column_stack([t] + [np.sin(t * (i + 1)) for i in range(len(cols))])
     np.savetxt(out / "signals.csv", data, delimiter=",", header=",".join(["time", *cols]), comments="")
-    png = plot_results([load_result(out)], tmp_path / "paper.png")
+    png = tmp_path / "paper.png"
+    assert main(["plot", str(out), "--out", str(png)]) == 0
     assert png.stat().st_size > 10_000
+    width, height = int.from_bytes(png.read_bytes()[16:20], "big"), int.from_bytes(png.read_bytes()[20:24], "big")
+    assert (width, height) == (1440, 864)  # the paper's two columns of three panels (6 x 2.4 in each, 120 dpi)
+    from lpmsm.orchestrator.plotting import matching_layout
+    from lpmsm.paper.layouts import PAPER_LAYOUT
+
+    assert matching_layout(load_result(out), [PAPER_LAYOUT]) is PAPER_LAYOUT
 
 
 @pytest.mark.parametrize("spec, samples", [
