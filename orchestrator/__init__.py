@@ -20,7 +20,7 @@ _API = {
     "Scenario": "scenario",
     "load_result": "results", "Result": "results",
     "plot_results": "plotting", "Panel": "plotting",
-    "Plugin": "plugins", "plugins": "plugins", "register": "plugins", "default_fmu_dir": "plugins",
+    "Plugin": "plugins", "default_fmu_dir": "plugins",
     "scenario_names": "plugins", "find_scenario": "plugins", "provide_fmu": "plugins",
     "CosimError": "errors", "ScenarioError": "errors", "FmuError": "errors", "TimingError": "errors",
 }
