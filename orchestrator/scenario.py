@@ -10,6 +10,8 @@ from dataclasses import dataclass
 from fractions import Fraction
 from pathlib import Path
 
+from lpmsm.orchestrator.problems import Origins
+
 __all__ = ["VarRef", "FmuSpec", "Connection", "Constant", "Step", "Ramp", "Sine", "Table", "CsvSignal",
            "SignalSpec", "InputSpec", "EventSpec", "RecordSpec", "MetricSpec", "MasterSpec", "Scenario",
            "ALGORITHMS", "METRIC_KINDS"]
@@ -205,7 +207,8 @@ class Scenario:
     """A whole run, as read from a scenario file (after includes and overrides).
 
     ``resolved`` is the merged mapping the scenario was built from, for the results directory;
-    ``overridden`` names the start values (``fmu.var``) set by command-line overrides.
+    ``origins`` records which file (or ``--set`` option) set each of its keys, so that every
+    later check names it (None: every key is taken as set by ``source``).
     """
 
     name: str
@@ -220,7 +223,7 @@ class Scenario:
     record: RecordSpec = RecordSpec()
     metrics: tuple[MetricSpec, ...] = ()
     resolved: dict | None = None
-    overridden: tuple[str, ...] = ()
+    origins: Origins | None = None
 
     def fmu(self, name: str) -> FmuSpec:
         """The FMU instance called ``name``."""

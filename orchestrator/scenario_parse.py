@@ -1,36 +1,28 @@
-"""Read a YAML scenario file into a :class:`~lpmsm.orchestrator.scenario.Scenario`.
+"""Map a merged scenario mapping onto the :class:`~lpmsm.orchestrator.scenario.Scenario` dataclasses.
 
-The only module that knows the file format (documented in ``docs/scenarios.md``).
-Every key is checked; unknown keys are errors with the closest valid names;
-all problems are collected and raised together as one
-:class:`~lpmsm.orchestrator.errors.ScenarioError`, one line per problem naming the
-file and the key path.
-
-``include`` (a path or a list of paths, relative to the including file) merges
-base scenarios first, in order, then the including file on top:
-
-- mappings merge key by key, recursively;
-- any other value (number, string, list) replaces the base value whole;
-- a key set to ``null`` removes that key from the merged result.
+:mod:`~lpmsm.orchestrator.scenario_files` reads the YAML files, merges the includes and
+applies the ``--set`` overrides; this module checks every key of the result (format in
+``docs/scenarios.md``).  Unknown keys are errors with the closest valid names; all
+problems are collected in one :class:`~lpmsm.orchestrator.problems.Problems` and raised
+together as one :class:`~lpmsm.orchestrator.errors.ScenarioError`, one line per problem
+naming the file that set the key and the key path.
 """
 from __future__ import annotations
 
-import copy
-import re
 from fractions import Fraction
 from pathlib import Path
 from typing import Any, Iterable
 
-import yaml
-
 from lpmsm.orchestrator import plugins
 from lpmsm.orchestrator.errors import ScenarioError, suggest
+from lpmsm.orchestrator.problems import KeyPath, Origins, Problems
 from lpmsm.orchestrator.scenario import (ALGORITHMS, METRIC_KINDS, Connection, Constant, CsvSignal, EventSpec, FmuSpec,
                                    InputSpec, MasterSpec, MetricSpec, Ramp, RecordSpec, Scenario, Sine, Step, Table,
                                    VarRef)
+from lpmsm.orchestrator.scenario_files import apply_overrides, load_merged
 from lpmsm.orchestrator.timebase import parse_duration
 
-__all__ = ["load_scenario", "parse_scenario", "merge", "apply_overrides", "read_yaml"]
+__all__ = ["load_scenario", "parse_scenario"]
 
 TOP_KEYS = ("include", "name", "description", "stop_time", "master", "fmus", "connections", "inputs",
             "events", "record", "metrics")
@@ -52,151 +44,6 @@ RECORD_KEYS = ("interval", "variables")
 METRIC_KEYS = ("kind", "signal", "target", "start", "stop", "unit")
 INTERPOLATIONS = ("linear", "hold")
 
-_Path = tuple[str, ...]
-
-
-class _Problems:
-    """Collects problems as ``file: key.path: message`` lines."""
-
-    def __init__(self, origins: dict[_Path, Path], default: str) -> None:
-        self.lines: list[str] = []
-        self.origins = origins
-        self.default = default
-
-    def add(self, path: _Path, message: str) -> None:
-        origin = self.default
-        for n in range(len(path), -1, -1):
-            if path[:n] in self.origins:
-                origin = str(self.origins[path[:n]])
-                break
-        key = ".".join(path) if path else "(top level)"
-        self.lines.append(f"{origin}: {key}: {message}")
-
-    def raise_if_any(self) -> None:
-        if self.lines:
-            raise ScenarioError("\n".join(self.lines), problems=self.lines)
-
-
-class _Loader(yaml.SafeLoader):
-    """YAML 1.1 safe loader that also reads ``2e-4`` and ``1E3`` as floats (YAML 1.2 does; 1.1
-    wants a dot, so PyYAML would otherwise hand such numbers on as strings)."""
-
-
-_Loader.add_implicit_resolver(
-    "tag:yaml.org,2002:float",
-    re.compile(r"^[-+]?(?:[0-9][0-9_]*)(?:\.[0-9_]*)?[eE][-+]?[0-9]+$"),
-    list("-+0123456789"))
-
-
-def read_yaml(path: Path) -> Any:
-    """Parse one YAML file; a syntax error becomes a one-line :class:`ScenarioError`."""
-    try:
-        text = path.read_text(encoding="utf-8")
-    except FileNotFoundError:
-        raise ScenarioError(f"{path}: scenario file not found") from None
-    except OSError as exc:
-        raise ScenarioError(f"{path}: cannot read scenario file ({exc.strerror})") from None
-    try:
-        return yaml.load(text, Loader=_Loader)
-    except yaml.YAMLError as exc:
-        mark = getattr(exc, "problem_mark", None)
-        where = f" at line {mark.line + 1}, column {mark.column + 1}" if mark else ""
-        problem = getattr(exc, "problem", None) or str(exc).splitlines()[0]
-        raise ScenarioError(f"{path}: invalid YAML{where}: {problem}") from None
-
-
-def merge(base: Any, over: Any) -> Any:
-    """Deep-merge ``over`` onto ``base`` (rules in the module docstring); the inputs are not changed."""
-    return _merge(base, {(): Path()}, over, {(): Path()})[0]
-
-
-def _lookup(origins: dict[_Path, Path], path: _Path) -> Path:
-    for n in range(len(path), -1, -1):
-        if path[:n] in origins:
-            return origins[path[:n]]
-    return Path()
-
-
-def _merge(base: Any, base_origins: dict[_Path, Path], over: Any, over_origins: dict[_Path, Path],
-           path: _Path = ()) -> tuple[Any, dict[_Path, Path]]:
-    """Merge and track, for error messages, which file each key path came from."""
-    origins = dict(base_origins)
-    if isinstance(base, dict) and isinstance(over, dict):
-        result = dict(base)
-        for key, value in over.items():
-            sub = (*path, str(key))
-            if value is None:
-                result.pop(key, None)
-                origins = {k: v for k, v in origins.items() if k[:len(sub)] != sub}
-            elif key in result:
-                result[key], origins = _merge(result[key], origins, value, over_origins, sub)
-            else:
-                result[key] = copy.deepcopy(value)
-                origins = {k: v for k, v in origins.items() if k[:len(sub)] != sub}
-                origins[sub] = _lookup(over_origins, sub)
-                origins.update({k: v for k, v in over_origins.items() if k[:len(sub)] == sub})
-        return result, origins
-    origins = {k: v for k, v in origins.items() if k[:len(path)] != path or not path}
-    origins[path] = _lookup(over_origins, path)
-    origins.update({k: v for k, v in over_origins.items() if k[:len(path)] == path and path})
-    return copy.deepcopy(over), origins
-
-
-def _load_merged(path: Path, chain: tuple[Path, ...] = ()) -> tuple[dict, dict[_Path, Path]]:
-    """Load ``path`` with its includes merged; return the data and the origin of each key path."""
-    path = path.resolve()
-    if path in chain:
-        cycle = " -> ".join(p.name for p in (*chain, path))
-        raise ScenarioError(f"{chain[-1]}: include: circular include {cycle}")
-    if chain and not path.is_file():
-        raise ScenarioError(f"{chain[-1]}: include: included scenario {path} not found")
-    data = read_yaml(path)
-    if data is None:
-        data = {}
-    if not isinstance(data, dict):
-        raise ScenarioError(f"{path}: (top level): expected a mapping of scenario keys, got {type(data).__name__}")
-    includes = data.get("include", [])
-    if isinstance(includes, str):
-        includes = [includes]
-    if not isinstance(includes, list) or not all(isinstance(i, str) for i in includes):
-        raise ScenarioError(f"{path}: include: expected a file name or a list of file names, got {includes!r}")
-    merged: dict = {}
-    origins: dict[_Path, Path] = {(): path}
-    for inc in includes:
-        base, base_origins = _load_merged(path.parent / inc, (*chain, path))
-        merged, origins = _merge(merged, origins, base, base_origins)
-    own = {k: v for k, v in data.items() if k != "include"}
-    merged, origins = _merge(merged, origins, own, {(): path})
-    return merged, origins
-
-
-def apply_overrides(data: dict, overrides: Iterable[str], problems: _Problems) -> dict:
-    """Apply ``--set fmu.param=value`` overrides to the merged mapping (start values)."""
-    data = copy.deepcopy(data)
-    fmus = data.get("fmus") if isinstance(data.get("fmus"), dict) else {}
-    for item in overrides:
-        where = ("--set", item)
-        name, sep, text = item.partition("=")
-        unit, dot, var = name.strip().partition(".")
-        if not sep or not dot or not unit or not var:
-            problems.add(where, "expected FMU.VARIABLE=VALUE, e.g. plant.M=13.65")
-            continue
-        if unit not in fmus:
-            problems.add(where, f"no FMU named {unit!r} in the scenario{suggest(unit, fmus)}")
-            continue
-        try:
-            value = yaml.load(text, Loader=_Loader) if text.strip() else None
-        except yaml.YAMLError:
-            value = text
-        if value is None or isinstance(value, (list, dict)):
-            problems.add(where, f"expected a number, boolean or string value, got {text!r}")
-            continue
-        spec = fmus[unit] if isinstance(fmus[unit], dict) else {}
-        start = spec.setdefault("start", {})
-        if isinstance(start, dict):
-            start[var] = value
-    return data
-
 
 def load_scenario(path: Path | str, overrides: Iterable[str] = ()) -> Scenario:
     """Read scenario ``path`` (a file, or a plug-in's scenario name) with its includes and ``--set`` overrides.
@@ -207,30 +54,22 @@ def load_scenario(path: Path | str, overrides: Iterable[str] = ()) -> Scenario:
         With every problem found, one line each.
     """
     path = plugins.find_scenario(path).resolve()
-    data, origins = _load_merged(path)
-    problems = _Problems(origins, str(path))
-    data = apply_overrides(data, overrides, problems)
-    return _build(data, path, problems, _overridden(overrides))
+    data, files = load_merged(path)
+    return _build(data, path, files, overrides)
 
 
 def parse_scenario(data: dict, *, source: Path | None = None, overrides: Iterable[str] = ()) -> Scenario:
     """Build a :class:`Scenario` from an already loaded mapping (no includes)."""
     where = Path(source).resolve() if source else Path("<scenario>")
-    problems = _Problems({(): where}, str(where))
     if not isinstance(data, dict):
         raise ScenarioError(f"{where}: (top level): expected a mapping of scenario keys")
-    data = apply_overrides(data, overrides, problems)
-    return _build(data, where, problems, _overridden(overrides))
-
-
-def _overridden(overrides: Iterable[str]) -> tuple[str, ...]:
-    return tuple(item.partition("=")[0].strip() for item in overrides)
+    return _build(data, where, {(): where}, overrides)
 
 
 # --------------------------------------------------------------------------- building
 
 
-def _keys(node: Any, path: _Path, allowed: Iterable[str], problems: _Problems, *,
+def _keys(node: Any, path: KeyPath, allowed: Iterable[str], problems: Problems, *,
           required: Iterable[str] = ()) -> dict:
     allowed = tuple(allowed)
     if not isinstance(node, dict):
@@ -249,7 +88,7 @@ def _kind(value: Any) -> str:
     return "nothing" if value is None else f"{type(value).__name__} {value!r}"
 
 
-def _number(node: dict, key: str, path: _Path, problems: _Problems, default: float | None = None) -> float | None:
+def _number(node: dict, key: str, path: KeyPath, problems: Problems, default: float | None = None) -> float | None:
     if key not in node:
         return default
     value = node[key]
@@ -264,17 +103,19 @@ def _number(node: dict, key: str, path: _Path, problems: _Problems, default: flo
     return float(value)
 
 
-def _time(node: dict, key: str, path: _Path, problems: _Problems, default: Fraction | None = None) -> Fraction | None:
+def _time(node: dict, key: str, path: KeyPath, problems: Problems, default: Fraction | None = None, *,
+          positive: bool = False) -> Fraction | None:
+    """The duration ``node[key]`` in seconds (positive: a step or interval; else zero allowed), or ``default``."""
     if key not in node:
         return default
     try:
-        return parse_duration(node[key], what="", allow_zero=True)
+        return parse_duration(node[key], what="", allow_zero=not positive)
     except ScenarioError as exc:
         problems.add((*path, key), str(exc).lstrip(": "))
         return default
 
 
-def _varref(text: Any, path: _Path, problems: _Problems) -> VarRef | None:
+def _varref(text: Any, path: KeyPath, problems: Problems) -> VarRef | None:
     if not isinstance(text, str) or "." not in text.strip(".") or text.startswith("."):
         problems.add(path, f"expected FMU.VARIABLE such as 'plant.x', got {_kind(text)}")
         return None
@@ -282,14 +123,17 @@ def _varref(text: Any, path: _Path, problems: _Problems) -> VarRef | None:
     return VarRef(unit=unit.strip(), var=var.strip())
 
 
-def _scalar(value: Any, path: _Path, problems: _Problems) -> object:
+def _scalar(value: Any, path: KeyPath, problems: Problems) -> object:
     if isinstance(value, (bool, int, float, str)):
         return value
     problems.add(path, f"expected a number, boolean or string, got {_kind(value)}")
     return None
 
 
-def _build(data: dict, source: Path, problems: _Problems, overridden: tuple[str, ...] = ()) -> Scenario:
+def _build(data: dict, source: Path, files: dict[KeyPath, Path], overrides: Iterable[str]) -> Scenario:
+    problems = Problems()
+    data, options = apply_overrides(data, overrides, problems)
+    origins = Origins(files=files, options=options)
     _keys(data, (), TOP_KEYS, problems, required=("stop_time", "fmus"))
     name = data.get("name", source.stem)
     if not isinstance(name, str):
@@ -299,12 +143,7 @@ def _build(data: dict, source: Path, problems: _Problems, overridden: tuple[str,
     if not isinstance(description, str):
         problems.add(("description",), f"expected a string, got {_kind(description)}")
         description = ""
-    stop = Fraction(0)
-    if "stop_time" in data:
-        try:
-            stop = parse_duration(data["stop_time"], what="")
-        except ScenarioError as exc:
-            problems.add(("stop_time",), str(exc).lstrip(": "))
+    stop = _time(data, "stop_time", (), problems, Fraction(0), positive=True)
 
     fmus = _fmus(data.get("fmus", {}), source, problems)
     names = [f.name for f in fmus]
@@ -316,7 +155,7 @@ def _build(data: dict, source: Path, problems: _Problems, overridden: tuple[str,
     metrics = _metrics(data.get("metrics", {}), problems)
 
     known = set(names)
-    refs: list[tuple[_Path, VarRef]] = []
+    refs: list[tuple[KeyPath, VarRef]] = []
     refs += [(("connections", str(c.dst)), c.dst) for c in connections]
     refs += [(("connections", str(c.dst), "from"), c.src) for c in connections]
     refs += [(("inputs", str(i.dst)), i.dst) for i in inputs]
@@ -326,18 +165,18 @@ def _build(data: dict, source: Path, problems: _Problems, overridden: tuple[str,
     for path, ref in refs:
         if ref.unit not in known:
             problems.add(path, f"no FMU named {ref.unit!r} (in {str(ref)!r}){suggest(ref.unit, known)}")
-    driven: dict[str, _Path] = {}
+    driven: dict[str, KeyPath] = {}
     for path, ref in [(p, r) for p, r in refs if p[0] in ("connections", "inputs") and len(p) == 2]:
         if str(ref) in driven and driven[str(ref)] != path:
             problems.add(path, f"input {ref} is already driven by {'.'.join(driven[str(ref)])}")
         driven.setdefault(str(ref), path)
-    problems.raise_if_any()
+    problems.raise_if_any(origins)
     return Scenario(name=name, description=description, source=source, stop_time=stop, master=master,
                     fmus=tuple(fmus), connections=tuple(connections), inputs=tuple(inputs), events=tuple(events),
-                    record=record, metrics=tuple(metrics), resolved=data, overridden=overridden)
+                    record=record, metrics=tuple(metrics), resolved=data, origins=origins)
 
 
-def _fmus(node: Any, source: Path, problems: _Problems) -> list[FmuSpec]:
+def _fmus(node: Any, source: Path, problems: Problems) -> list[FmuSpec]:
     if not isinstance(node, dict) or not node:
         problems.add(("fmus",), f"expected a mapping of FMU instance names to FMU specs, got {_kind(node)}")
         return []
@@ -362,12 +201,7 @@ def _fmus(node: Any, source: Path, problems: _Problems) -> list[FmuSpec]:
             fmu_file = (source.parent / fmu).resolve()
             if not fmu.endswith(".fmu"):
                 problems.add((*path, "fmu"), f"{fmu!r} is neither a built-in FMU ({', '.join(builtin_names) or 'none installed'}) nor an .fmu file path{suggest(fmu, builtin_names)}")
-        step = Fraction(0)
-        if "step" in spec:
-            try:
-                step = parse_duration(spec["step"], what="")
-            except ScenarioError as exc:
-                problems.add((*path, "step"), str(exc).lstrip(": "))
+        step = _time(spec, "step", path, problems, Fraction(0), positive=True)
         start = spec.get("start", {})
         pairs: list[tuple[str, object]] = []
         if not isinstance(start, dict):
@@ -380,7 +214,7 @@ def _fmus(node: Any, source: Path, problems: _Problems) -> list[FmuSpec]:
     return result
 
 
-def _master(node: Any, names: list[str], problems: _Problems) -> MasterSpec:
+def _master(node: Any, names: list[str], problems: Problems) -> MasterSpec:
     node = _keys(node, ("master",), MASTER_KEYS, problems)
     algorithm = node.get("algorithm", "gauss-seidel")
     if algorithm not in ALGORITHMS:
@@ -404,16 +238,11 @@ def _master(node: Any, names: list[str], problems: _Problems) -> MasterSpec:
             if algorithm == "jacobi":
                 problems.add(("master", "order"), "jacobi steps all due FMUs from the same values: an order has no meaning; remove it")
             order = tuple(order)
-    base = None
-    if "base_step" in node:
-        try:
-            base = parse_duration(node["base_step"], what="")
-        except ScenarioError as exc:
-            problems.add(("master", "base_step"), str(exc).lstrip(": "))
+    base = _time(node, "base_step", ("master",), problems, positive=True)
     return MasterSpec(algorithm=algorithm, order=order, base_step=base)
 
 
-def _connections(node: Any, problems: _Problems) -> list[Connection]:
+def _connections(node: Any, problems: Problems) -> list[Connection]:
     if not isinstance(node, dict):
         problems.add(("connections",), f"expected a mapping 'FMU.input: FMU.output' (or input: {{from: ..., delay: ...}}), got {_kind(node)}")
         return []
@@ -433,7 +262,7 @@ def _connections(node: Any, problems: _Problems) -> list[Connection]:
     return result
 
 
-def _inputs(node: Any, source: Path, problems: _Problems) -> list[InputSpec]:
+def _inputs(node: Any, source: Path, problems: Problems) -> list[InputSpec]:
     if not isinstance(node, dict):
         problems.add(("inputs",), f"expected a mapping 'FMU.input: signal', got {_kind(node)}")
         return []
@@ -457,12 +286,12 @@ def _inputs(node: Any, source: Path, problems: _Problems) -> list[InputSpec]:
     return result
 
 
-def _seconds(spec: dict, key: str, path: _Path, problems: _Problems, default: float | None) -> float | None:
+def _seconds(spec: dict, key: str, path: KeyPath, problems: Problems, default: float | None) -> float | None:
     value = _time(spec, key, path, problems, None)
     return default if value is None else float(value)
 
 
-def _signal(kind: str, spec: dict, path: _Path, source: Path, problems: _Problems):
+def _signal(kind: str, spec: dict, path: KeyPath, source: Path, problems: Problems):
     num = lambda key, default=0.0: _number(spec, key, path, problems, default)  # noqa: E731
     if kind == "constant":
         return Constant(value=num("value"))
@@ -474,11 +303,8 @@ def _signal(kind: str, spec: dict, path: _Path, source: Path, problems: _Problem
     if kind == "sine":
         freq = spec.get("frequency")
         if isinstance(freq, str) and freq.strip().lower().endswith("hz"):
-            try:
-                frequency = float(1 / parse_duration(freq, what=""))
-            except ScenarioError as exc:
-                problems.add((*path, "frequency"), str(exc).lstrip(": "))
-                frequency = 0.0
+            period = _time(spec, "frequency", path, problems, positive=True)
+            frequency = 0.0 if period is None else float(1 / period)
         else:
             frequency = num("frequency")
         return Sine(amplitude=num("amplitude"), frequency=frequency, phase=num("phase"), offset=num("offset"),
@@ -514,7 +340,7 @@ def _signal(kind: str, spec: dict, path: _Path, source: Path, problems: _Problem
     return CsvSignal(path=csv_path, column=column, time_column=time_column, interpolation=interpolation)
 
 
-def _events(node: Any, problems: _Problems) -> list[EventSpec]:
+def _events(node: Any, problems: Problems) -> list[EventSpec]:
     if not isinstance(node, dict):
         problems.add(("events",), f"expected a mapping of event labels to {{at, set, value}}, got {_kind(node)}")
         return []
@@ -531,14 +357,9 @@ def _events(node: Any, problems: _Problems) -> list[EventSpec]:
     return result
 
 
-def _record(node: Any, problems: _Problems) -> RecordSpec:
+def _record(node: Any, problems: Problems) -> RecordSpec:
     node = _keys(node, ("record",), RECORD_KEYS, problems)
-    interval = None
-    if "interval" in node:
-        try:
-            interval = parse_duration(node["interval"], what="")
-        except ScenarioError as exc:
-            problems.add(("record", "interval"), str(exc).lstrip(": "))
+    interval = _time(node, "interval", ("record",), problems, positive=True)
     variables = None
     if "variables" in node:
         raw = node["variables"]
@@ -553,7 +374,7 @@ def _record(node: Any, problems: _Problems) -> RecordSpec:
     return RecordSpec(interval=interval, variables=variables)
 
 
-def _metrics(node: Any, problems: _Problems) -> list[MetricSpec]:
+def _metrics(node: Any, problems: Problems) -> list[MetricSpec]:
     if not isinstance(node, dict):
         problems.add(("metrics",), f"expected a mapping of metric labels to {{kind, signal, ...}}, got {_kind(node)}")
         return []

@@ -12,13 +12,13 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from fractions import Fraction
 from pathlib import Path
 
 from lpmsm.orchestrator.errors import ScenarioError, TimingError, suggest
 from lpmsm.orchestrator.fmu_unit import FmuInfo
 from lpmsm.orchestrator.graph import derive_order
 from lpmsm.orchestrator.master import Action, Drive, Link, Plan
+from lpmsm.orchestrator.problems import KeyPath, Origins, Problems
 from lpmsm.orchestrator.scenario import Scenario, VarRef
 from lpmsm.orchestrator.signals import make_signal
 from lpmsm.orchestrator.timebase import MAX_HYPERPERIOD, fmt_seconds, gcd_all, to_ticks
@@ -42,22 +42,6 @@ class Setup:
     units: dict[str, str | None]
 
 
-class _Problems:
-    def __init__(self, source: Path | None) -> None:
-        self.source = source
-        self.lines: list[str] = []
-        self.timing_only = True
-
-    def add(self, key: str, message: str, *, timing: bool = False) -> None:
-        self.lines.append(f"{self.source}: {key}: {message}")
-        self.timing_only &= timing
-
-    def raise_if_any(self) -> None:
-        if self.lines:
-            cls = TimingError if self.timing_only else ScenarioError
-            raise cls("\n".join(self.lines), problems=self.lines)
-
-
 _PY_TYPE = {"real": "a number", "integer": "an integer", "boolean": "true or false", "string": "a string"}
 
 
@@ -71,7 +55,7 @@ def _type_ok(kind: str, value: object) -> bool:
     return isinstance(value, str)
 
 
-def _var(infos: dict[str, FmuInfo], ref: VarRef, key: str, problems: _Problems, *,
+def _var(infos: dict[str, FmuInfo], ref: VarRef, key: KeyPath, problems: Problems, *,
          causality: tuple[str, ...] | None = None, role: str = ""):
     info = infos.get(ref.unit)
     if info is None:
@@ -107,17 +91,16 @@ def wire(scenario: Scenario, infos: dict[str, FmuInfo]) -> Setup:
     ScenarioError
         With every problem found (a :class:`TimingError` if all are about timing).
     """
-    problems = _Problems(scenario.source)
+    problems = Problems()
     seen: dict[Path, str] = {}
     for spec in scenario.fmus:
         info = infos[spec.name]
         if info.only_once_per_process and info.path in seen:
-            problems.add(f"fmus.{spec.name}.fmu", f"{info.path.name} can be instantiated only once per process "
+            problems.add(("fmus", spec.name, "fmu"), f"{info.path.name} can be instantiated only once per process "
                                                   f"(canBeInstantiatedOnlyOncePerProcess) and is also used by {seen[info.path]!r}")
         seen.setdefault(info.path, spec.name)
         for var_name, value in spec.start:
-            key = (f"--set {spec.name}.{var_name}" if f"{spec.name}.{var_name}" in scenario.overridden
-                   else f"fmus.{spec.name}.start.{var_name}")
+            key = ("fmus", spec.name, "start", var_name)
             var = _var(infos, VarRef(unit=spec.name, var=var_name), key, problems,
                        causality=("parameter", "input"), role="start values can be given only for parameters and inputs")
             if var is None:
@@ -129,11 +112,11 @@ def wire(scenario: Scenario, infos: dict[str, FmuInfo]) -> Setup:
 
     links, driven = [], {}
     for c in scenario.connections:
-        key = f"connections.{c.dst}"
-        src = _var(infos, c.src, f"{key}.from", problems, causality=("output",),
+        key = ("connections", str(c.dst))
+        src = _var(infos, c.src, (*key, "from"), problems, causality=("output",),
                    role="a connection must start at an output")
         dst = _var(infos, c.dst, key, problems, causality=("input",), role="a connection must end at an input")
-        driven[str(c.dst)] = key
+        driven[str(c.dst)] = ".".join(key)
         if src is None or dst is None:
             continue
         if src.kind != dst.kind:
@@ -145,9 +128,9 @@ def wire(scenario: Scenario, infos: dict[str, FmuInfo]) -> Setup:
 
     drives = []
     for i in scenario.inputs:
-        key = f"inputs.{i.dst}"
+        key = ("inputs", str(i.dst))
         dst = _var(infos, i.dst, key, problems, causality=("input",), role="an external signal must drive an input")
-        driven[str(i.dst)] = key
+        driven[str(i.dst)] = ".".join(key)
         if dst is None:
             continue
         if dst.kind != "real":
@@ -162,7 +145,7 @@ def wire(scenario: Scenario, infos: dict[str, FmuInfo]) -> Setup:
         drives.append(Drive(dst_unit=i.dst.unit, dst_var=i.dst.var, fn=fn))
 
     for e in scenario.events:
-        key = f"events.{e.label}.set"
+        key = ("events", e.label, "set")
         var = _var(infos, e.target, key, problems, causality=("parameter", "input"),
                    role="an event can set only a tunable parameter or an input")
         if var is None:
@@ -173,7 +156,7 @@ def wire(scenario: Scenario, infos: dict[str, FmuInfo]) -> Setup:
         elif var.causality == "input" and str(e.target) in driven:
             problems.add(key, f"{e.target} is driven by {driven[str(e.target)]}; an event may set only an undriven input")
         elif not _type_ok(var.kind, e.value):
-            problems.add(f"events.{e.label}.value", f"type mismatch: {e.target} is {var.type}, expected "
+            problems.add(("events", e.label, "value"), f"type mismatch: {e.target} is {var.type}, expected "
                                                     f"{_PY_TYPE[var.kind]}, got {e.value!r}")
 
     if scenario.record.variables is None:
@@ -181,11 +164,11 @@ def wire(scenario: Scenario, infos: dict[str, FmuInfo]) -> Setup:
                   if infos[s.name].variables[o].kind is not None]
     else:
         record = [r for r in scenario.record.variables
-                  if _var(infos, r, "record.variables", problems) is not None]
+                  if _var(infos, r, ("record", "variables"), problems) is not None]
     recorded = {str(r) for r in record}
     units = {str(r): infos[r.unit].variables[r.var].unit for r in record}
     for m in scenario.metrics:
-        key = f"metrics.{m.label}.signal"
+        key = ("metrics", m.label, "signal")
         var = _var(infos, m.signal, key, problems)
         if var is None:
             continue
@@ -200,14 +183,14 @@ def wire(scenario: Scenario, infos: dict[str, FmuInfo]) -> Setup:
     if scenario.master.algorithm == "gauss-seidel":
         if scenario.master.order is not None:
             order, order_source = scenario.master.order, "explicit"
-        elif not problems.lines:
+        elif not problems:
             edges = [(c.src.unit, c.src.var, c.dst.unit, c.dst.var) for c in links if c.delay == 0]
             try:
                 order = derive_order(order, edges, lambda u, v: infos[u].feedthrough(v))
                 order_source = "derived"
             except ScenarioError as exc:
-                problems.add("master.order", str(exc))
-    problems.raise_if_any()
+                problems.add(("master", "order"), str(exc))
+    problems.raise_if_any(scenario.origins or Origins(files={(): scenario.source}))
 
     base, stop, steps, delays, events, record_every = plan_args
     plan = Plan(base=base, stop=stop, steps=tuple((n, steps[n]) for n in order),
@@ -221,7 +204,7 @@ def wire(scenario: Scenario, infos: dict[str, FmuInfo]) -> Setup:
     return Setup(scenario=scenario, infos=infos, plan=plan, order_source=order_source, units=units)
 
 
-def _timing(scenario: Scenario, infos: dict[str, FmuInfo], problems: _Problems):
+def _timing(scenario: Scenario, infos: dict[str, FmuInfo], problems: Problems):
     """Base step, stop, steps, delays, event ticks and recording interval, in ticks."""
     steps_s = {s.name: s.step for s in scenario.fmus}
     delays_s = {str(c.dst): c.delay for c in scenario.connections}
@@ -238,20 +221,20 @@ def _timing(scenario: Scenario, infos: dict[str, FmuInfo], problems: _Problems):
         try:
             steps[name] = to_ticks(value, base, what=f"step of {name}", allow_zero=False)
         except TimingError as exc:
-            problems.add(f"fmus.{name}.step", str(exc), timing=True)
+            problems.add(("fmus", name, "step"), str(exc), timing=True)
     for dst, value in delays_s.items():
         try:
             delays[dst] = to_ticks(value, base, what=f"delay of {dst}")
         except TimingError as exc:
-            problems.add(f"connections.{dst}.delay", str(exc), timing=True)
+            problems.add(("connections", dst, "delay"), str(exc), timing=True)
     stop = 0
     try:
         stop = to_ticks(scenario.stop_time, base, what="stop_time", allow_zero=False)
     except TimingError as exc:
-        problems.add("stop_time", str(exc), timing=True)
+        problems.add(("stop_time",), str(exc), timing=True)
     for name, n in steps.items():
         if stop and stop % n and not infos[name].can_handle_variable_step:
-            problems.add("stop_time", f"stop_time = {fmt_seconds(scenario.stop_time)} is not a whole number of "
+            problems.add(("stop_time",), f"stop_time = {fmt_seconds(scenario.stop_time)} is not a whole number of "
                                       f"steps of {name} ({fmt_seconds(scenario.fmu(name).step)}), and {name} cannot "
                                       "shorten its last step (canHandleVariableCommunicationStepSize is false)",
                          timing=True)
@@ -259,10 +242,10 @@ def _timing(scenario: Scenario, infos: dict[str, FmuInfo], problems: _Problems):
         try:
             events[e.label] = to_ticks(e.at, base, what=f"time of event {e.label}")
         except TimingError as exc:
-            problems.add(f"events.{e.label}.at", str(exc), timing=True)
+            problems.add(("events", e.label, "at"), str(exc), timing=True)
             continue
         if stop and events[e.label] >= stop:
-            problems.add(f"events.{e.label}.at", f"event at {fmt_seconds(e.at)} is not before stop_time "
+            problems.add(("events", e.label, "at"), f"event at {fmt_seconds(e.at)} is not before stop_time "
                                                  f"{fmt_seconds(scenario.stop_time)}", timing=True)
     interval = scenario.record.interval
     if interval is None:
@@ -271,15 +254,15 @@ def _timing(scenario: Scenario, infos: dict[str, FmuInfo], problems: _Problems):
     try:
         record_every = to_ticks(interval, base, what="record.interval", allow_zero=False)
     except TimingError as exc:
-        problems.add("record.interval", str(exc), timing=True)
+        problems.add(("record", "interval"), str(exc), timing=True)
     period = record_every
     for n in steps.values():
         period = period * n // math.gcd(period, n)
     if period > MAX_HYPERPERIOD:
-        problems.add("master", f"{where} {fmt_seconds(base)} is too fine to run: the schedule repeats only every "
+        problems.add(("master",), f"{where} {fmt_seconds(base)} is too fine to run: the schedule repeats only every "
                                f"{period} ticks (limit {MAX_HYPERPERIOD}); choose steps that are simple multiples "
                                "of one another", timing=True)
     if stop > 2**53:
-        problems.add("stop_time", f"{stop} ticks of {fmt_seconds(base)} exceed the exact range of the time stamps",
+        problems.add(("stop_time",), f"{stop} ticks of {fmt_seconds(base)} exceed the exact range of the time stamps",
                      timing=True)
     return base, stop, steps, delays, events, record_every

@@ -4,7 +4,7 @@ from __future__ import annotations
 import argparse
 
 from lpmsm.orchestrator.plugins import scenario_names
-from lpmsm.orchestrator.scenario_parse import read_yaml
+from lpmsm.orchestrator.scenario_files import read_yaml
 
 __all__ = ["register", "execute"]
 

@@ -8,7 +8,7 @@ import pytest
 
 from lpmsm.orchestrator.cli import main
 from lpmsm.orchestrator.errors import FmuError, ScenarioError, TimingError
-from lpmsm.orchestrator.runner import run_scenario
+from lpmsm.orchestrator.runner import prepare, run_scenario
 
 from conftest import write_scenario
 
@@ -218,3 +218,45 @@ def test_incommensurate_steps_make_a_base_too_fine_to_run(tmp_path, clock_fmu, e
     with pytest.raises(TimingError, match=r"master: the base step 1e-06 s is too fine to run: the schedule repeats only "
                                           r"every \d+ ticks \(limit 1000000\)"):
         run_scenario(path, tmp_path / "out")
+
+
+# ----------------------------------------------------------------------------- the file that set the key
+MISTAKES = {  # name: (YAML setting the mistake, error class, expected problem after "FILE: ")
+    "start value": ("fmus: {echo: {start: {gian: 2.0}}}", ScenarioError,
+                    "fmus.echo.start.gian: FMU 'echo' (ProbeEcho) has no variable 'gian'; did you mean 'gain'?"),
+    "connection": ("connections: {echo.u: clock.t_ned}", ScenarioError,
+                   "connections.echo.u.from: FMU 'clock' (ProbeClock) has no variable 't_ned'; did you mean 't_end'?"),
+    "input": ("inputs: {echo.uu: 1.0}", ScenarioError,
+              "inputs.echo.uu: FMU 'echo' (ProbeEcho) has no variable 'uu'; did you mean 'u'?"),
+    "delay": ("master: {base_step: 1 ms}\nconnections: {echo.u: {from: clock.t_end, delay: 0.5 ms}}", TimingError,
+              "connections.echo.u.delay: delay of echo.u = 0.0005 s is not a whole number of ticks of the base step "
+              "0.001 s (0.5 ticks)"),
+}
+
+
+@pytest.mark.parametrize("where", ["base", "including"])
+@pytest.mark.parametrize("mistake", MISTAKES)
+def test_a_problem_names_the_file_that_set_the_key(tmp_path, capsys, clock_fmu, echo_fmu, mistake, where):
+    # variant.yaml includes base.yaml (a correct scenario) and part.yaml; the mistake is in part.yaml or in variant.yaml
+    text, error, problem = MISTAKES[mistake]
+    probe_scenario(tmp_path, clock_fmu, echo_fmu, name="base.yaml")
+    (tmp_path / "part.yaml").write_text(text + "\n" if where == "base" else "{}\n")
+    variant = tmp_path / "variant.yaml"
+    variant.write_text("include: [base.yaml, part.yaml]\n" + (text + "\n" if where == "including" else ""))
+    named = tmp_path / ("part.yaml" if where == "base" else "variant.yaml")
+    with pytest.raises(error) as info:
+        prepare(variant)
+    assert type(info.value) is error and info.value.problems == (f"{named}: {problem}",)
+    code, _, err = cli(capsys, "check", variant)
+    assert code == 1 and err == f"lpmsm: error: {named}: {problem}\n"
+
+
+def test_an_override_of_a_key_set_in_a_base_file_names_the_option(tmp_path, capsys, clock_fmu, echo_fmu):
+    probe_scenario(tmp_path, clock_fmu, echo_fmu, name="base.yaml", echo_start="{gian: 2.0}")
+    variant = write_scenario(tmp_path / "variant.yaml", "include: base.yaml\n")
+    problem = "FMU 'echo' (ProbeEcho) has no variable 'gian'; did you mean 'gain'?"
+    with pytest.raises(ScenarioError) as info:
+        prepare(variant)
+    assert info.value.problems == (f"{tmp_path / 'base.yaml'}: fmus.echo.start.gian: {problem}",)
+    code, _, err = cli(capsys, "check", variant, "--set", "echo.gian=3")
+    assert code == 1 and err == f"lpmsm: error: {variant}: --set echo.gian: {problem}\n"

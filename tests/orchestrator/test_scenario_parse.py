@@ -8,7 +8,8 @@ import yaml
 
 from lpmsm.orchestrator.errors import ScenarioError
 from lpmsm.orchestrator.scenario import Constant, CsvSignal, Ramp, Sine, Step, Table, VarRef
-from lpmsm.orchestrator.scenario_parse import load_scenario, merge, parse_scenario
+from lpmsm.orchestrator.scenario_files import merge
+from lpmsm.orchestrator.scenario_parse import load_scenario, parse_scenario
 
 from conftest import write_scenario
 
