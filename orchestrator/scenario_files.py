@@ -148,7 +148,7 @@ def apply_overrides(data: dict, overrides: Iterable[str], problems: Problems) ->
     options: dict[KeyPath, str] = {}
     fmus = data.get("fmus") if isinstance(data.get("fmus"), dict) else {}
     for item in overrides:
-        where = ("--set", item)
+        where = (f"--set {item}",)  # reported as the option was written, like wiring's "--set fmu.var"
         name, sep, text = item.partition("=")
         unit, dot, var = name.strip().partition(".")
         if not sep or not dot or not unit or not var:

@@ -198,9 +198,9 @@ def test_problem_in_an_included_file_names_that_file(tmp_path):
 
 
 @pytest.mark.parametrize("override, message", [
-    ("plant.M", r"--set\.plant\.M: expected FMU\.VARIABLE=VALUE"),
-    ("c.M=1", r"--set\.c\.M=1: no FMU named 'c' in the scenario"),
-    ("a.M=[1]", r"--set\.a\.M=\[1\]: expected a number, boolean or string value"),
+    ("plant.M", r"--set plant\.M: expected FMU\.VARIABLE=VALUE"),
+    ("c.M=1", r"--set c\.M=1: no FMU named 'c' in the scenario"),
+    ("a.M=[1]", r"--set a\.M=\[1\]: expected a number, boolean or string value"),
 ])
 def test_override_errors(tmp_path, override, message):
     with pytest.raises(ScenarioError, match=message):
