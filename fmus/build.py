@@ -84,21 +84,24 @@ BUILTIN: dict[str, FmuSource] = {
         script=HERE / "plant" / "lpmsm_plant_fmu.py",
         project_files=(HERE / "plant" / "lpmsm_plant_model.py",),
         documentation=HERE / "plant" / "documentation",
+        shared={"lpmsm_plant_paper_values": HERE / "lpmsm_paper_values.py"},
     ),
     "controller": FmuSource(
         model="TwoDofController",
         script=HERE / "controller" / "lpmsm_controller_fmu.py",
         project_files=(HERE / "controller" / "lpmsm_controller_model.py",
-                       HERE / "controller" / "lpmsm_design.py"),
+                       HERE / "controller" / "lpmsm_controller_filters.py"),
         documentation=HERE / "controller" / "documentation",
-        shared={"lpmsm_controller_slave": HERE / "lpmsm_slave_common.py"},
+        shared={"lpmsm_controller_slave": HERE / "lpmsm_slave_common.py",
+                "lpmsm_controller_paper_values": HERE / "lpmsm_paper_values.py"},
     ),
     "observer": FmuSource(
         model="DisturbanceObserver",
         script=HERE / "observer" / "lpmsm_observer_fmu.py",
         project_files=(HERE / "observer" / "lpmsm_observer_model.py",),
         documentation=HERE / "observer" / "documentation",
-        shared={"lpmsm_observer_slave": HERE / "lpmsm_slave_common.py"},
+        shared={"lpmsm_observer_slave": HERE / "lpmsm_slave_common.py",
+                "lpmsm_observer_paper_values": HERE / "lpmsm_paper_values.py"},
     ),
 }
 

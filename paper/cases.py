@@ -15,6 +15,8 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
+from lpmsm.fmus import lpmsm_paper_values as values
+
 __all__ = ["Published", "Case", "Figure", "CASES", "FIGURES", "PAPER_UNITS", "case"]
 
 #: How the report shows a metric next to the paper: (unit label, factor from SI).
@@ -23,8 +25,6 @@ PAPER_UNITS: dict[str, tuple[str, float]] = {
     "max_dip": ("um", 1e6),
     "peak_velocity": ("um/s", 1e6),
 }
-
-_M_NOM = 4.55
 
 
 @dataclass(frozen=True, slots=True, kw_only=True)
@@ -91,7 +91,7 @@ _STEP_PANELS = (
 _TRACKING_PANELS = _STEP_PANELS[:1] + (
     (("controller.e_x", "tracking error x_ref - x", "m"),) + _STEP_PANELS[1][1:],)
 
-_IQ34 = _M_NOM * 3 * 77.7944 ** 2 / (35.44 * 100.0) / 10.0          # eq. (34), 0.1 cm step at 3 M
+_IQ34 = values.M * 3 * values.MU_DR ** 2 / (values.KT * values.KX) / 10.0   # eq. (34), 0.1 cm step at 3 M
 _PEAK_NOTE = ("eq. (34) is the peak of ideal model following at this mass, reached at t = 0; the sampled "
               "loop issues its first feedforward sample before any estimate exists, the identifier's value "
               "reaches the feedforward two samples later (after the controller and observer samples of the "

@@ -11,7 +11,7 @@ from dataclasses import replace
 import numpy as np
 from scipy import optimize
 
-from lpmsm.fmus.controller import lpmsm_design as core
+from lpmsm.paper import design as core
 
 __all__ = ["literal_eq29_30", "printed_coefficients_design", "paper_readings"]
 

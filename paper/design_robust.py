@@ -12,7 +12,7 @@ Not shipped in the FMUs; imports the design core.  Two models of the same loop:
   the plant in the same sample, the observer solving its implicit equation
   within the sample (no extra delay).
 
-Loop model (SI, volt scaling at the sensors as in :mod:`lpmsm_design`), in
+Loop model (SI, volt scaling at the sensors as in :mod:`lpmsm.paper.design`), in
 continuous form::
 
     iq_c = -C_v(s) v,             C_v = Kvp Kx (Kv + G_pc(s)/s)         2DOF feedback, x = v/s
@@ -43,7 +43,7 @@ from dataclasses import dataclass, replace
 import numpy as np
 from scipy import optimize
 
-from lpmsm.fmus.controller.lpmsm_design import DesignError, PlantEstimate, tustin
+from lpmsm.fmus.controller.lpmsm_controller_filters import DesignError, PlantEstimate, tustin
 
 __all__ = [
     "LoopModel",

@@ -1,11 +1,11 @@
-"""Unit tests of the Section III design core (fmus/controller/lpmsm_design.py)."""
+"""Unit tests of the Section III design (paper/design.py) and its runtime functions (lpmsm_controller_filters)."""
 from __future__ import annotations
 
 import numpy as np
 import pytest
 from scipy import signal
 
-from lpmsm.fmus.controller import lpmsm_design as core
+from lpmsm.paper import design as core
 
 
 @pytest.fixture(scope="module")
@@ -154,18 +154,21 @@ def test_only_the_correct_step_response_reproduces_published_gains():
     assert r["paper_gains_on_reduced_model"]["restore_s"] == pytest.approx(0.0962, rel=2e-3)
 
 
-def test_core_module_ships_alone_in_the_fmu():
-    """lpmsm_design.py is imported top-level inside the controller FMU: numpy/scipy/stdlib imports only."""
+def test_runtime_module_ships_alone_in_the_fmu():
+    """lpmsm_controller_filters.py is imported top-level inside the controller FMU: stdlib and the FMU's
+    copy of the paper's values only (the relative import, root '', is the in-package branch)."""
     import ast
     from pathlib import Path
-    source = Path(core.__file__).read_text()
+
+    from lpmsm.fmus.controller import lpmsm_controller_filters
+    source = Path(lpmsm_controller_filters.__file__).read_text()
     roots = set()
     for node in ast.walk(ast.parse(source)):
         if isinstance(node, ast.Import):
             roots |= {a.name.split(".")[0] for a in node.names}
         elif isinstance(node, ast.ImportFrom):
             roots.add((node.module or "").split(".")[0])
-    assert roots <= {"__future__", "math", "dataclasses", "numpy", "scipy"}, roots
+    assert roots <= {"__future__", "math", "dataclasses", "", "lpmsm_controller_paper_values"}, roots
 
 
 @pytest.mark.parametrize("dip", [1e-6, 5e-6, 2e-5, 1e-3])

@@ -7,7 +7,7 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
-from lpmsm.fmus.controller import lpmsm_design as core
+from lpmsm.paper import design as core
 from lpmsm.paper import design_robust as robust
 
 

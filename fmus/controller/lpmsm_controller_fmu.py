@@ -1,7 +1,9 @@
 """pythonfmu slave ``TwoDofController``: the paper's discrete 2-DOF position controller.
 
 This script only declares the FMI variables and calls the pure model in
-``lpmsm_controller_model`` (shipped beside it, together with ``lpmsm_design``);
+``lpmsm_controller_model`` (shipped beside it, together with its runtime design functions
+``lpmsm_controller_filters`` and ``lpmsm_controller_paper_values``, this FMU's copy of
+``fmus/lpmsm_paper_values.py``);
 the step guard (initialization errors, step check, retune, input check, logged refusals) is
 ``SampledSlave`` of ``lpmsm_controller_slave``, this FMU's copy of
 ``fmus/lpmsm_slave_common.py``.

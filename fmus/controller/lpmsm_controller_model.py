@@ -1,8 +1,10 @@
 """Discrete 2-DOF position controller of Su & Liaw (2006): the mathematics of ``TwoDofController``.
 
-Pure Python (no FMI imports, no numpy in the per-sample path).  Shipped inside
-the controller FMU as the top-level module ``lpmsm_controller_model`` beside
-``lpmsm_design``; importable in the project as
+Pure Python (no FMI imports, no numpy, no scipy).  Shipped inside the
+controller FMU as the top-level module ``lpmsm_controller_model`` beside
+``lpmsm_controller_filters`` (the runtime design functions) and
+``lpmsm_controller_paper_values`` (this FMU's copy of
+``fmus/lpmsm_paper_values.py``); importable in the project as
 ``lpmsm.fmus.controller.lpmsm_controller_model``.
 
 The loop (SI inside, the paper's volt scaling only at the sensors)::
@@ -13,7 +15,7 @@ The loop (SI inside, the paper's volt scaling only at the sensors)::
     iq_c  = Kvp (v*_V - Kx Kv v)                         [A]     P velocity controller, eq. (5)
 
 with ``G_dr(s) = mu_dr^2/(s + mu_dr)^2`` and ``G_fc(s) = (k2 s^2 + k1 s) G_dr(s)``
-(weights from :func:`lpmsm_design.ffc_derivative_weights`).  Every filter is
+(weights from :func:`lpmsm_controller_filters.ffc_derivative_weights`).  Every filter is
 the Tustin transform at the sample period ``Ts``.
 
 Feedforward with online weights (eq. 36-37)
@@ -51,20 +53,21 @@ import math
 from dataclasses import dataclass, field, fields
 
 try:  # inside the project package
-    from . import lpmsm_design as design
-except ImportError:  # inside the FMU: shipped as a top-level module next to this one
-    import lpmsm_design as design
+    from . import lpmsm_controller_filters as design
+    from .. import lpmsm_paper_values as paper
+except ImportError:  # inside the FMU: shipped as top-level modules next to this one
+    import lpmsm_controller_filters as design
+    import lpmsm_controller_paper_values as paper
 
 __all__ = ["DEFAULT_KVP", "DEFAULT_MU_DR", "DEFAULT_KPP", "DEFAULT_KPI", "ControllerParams",
            "ControllerFilters", "TwoDofController", "FIXED_PARAMETERS"]
 
 #: Paper design specs: velocity-loop pole mu_v = 10/t_rc with t_rc = 0.05 s (eq. 5, 10).
-_T_RC = 0.05
-DEFAULT_KVP: float = design.velocity_gain(design.PlantEstimate(), 10.0 / _T_RC)  # 2.407 A/V
-DEFAULT_MU_DR: float = design.reference_pole(_T_RC)  # 77.7944 rad/s
+DEFAULT_KVP: float = design.velocity_gain(design.PlantEstimate(), paper.VELOCITY_RATIO / paper.T_RC)  # 2.407 A/V
+DEFAULT_MU_DR: float = design.reference_pole(paper.T_RC)  # 77.7944 rad/s
 #: Published position PI gains, eq. (31).
-DEFAULT_KPP: float = 11.7927
-DEFAULT_KPI: float = 300.7061
+DEFAULT_KPP: float = paper.KPP
+DEFAULT_KPI: float = paper.KPI
 
 #: Parameters that shape the discrete filters and cannot change after initialization.
 FIXED_PARAMETERS = ("mu_dr", "Ts")
@@ -118,14 +121,14 @@ class ControllerParams:
     mu_dr: float = DEFAULT_MU_DR
     Kpp: float = DEFAULT_KPP
     Kpi: float = DEFAULT_KPI
-    M: float = 4.55
-    D: float = 56.875
-    Kt: float = 35.44
-    Kx: float = 100.0
-    Kv: float = 0.1
-    Ts: float = 1e-3
+    M: float = paper.M
+    D: float = paper.D
+    Kt: float = paper.KT
+    Kx: float = paper.KX
+    Kv: float = paper.KV
+    Ts: float = paper.TS
     adapt_ffc: bool = False
-    w: float = 0.5
+    w: float = paper.W
     plant: design.PlantEstimate = field(init=False, repr=False, compare=False)
 
     def __post_init__(self) -> None:

@@ -1,8 +1,10 @@
 """Robust disturbance observer and parameter identifier of Su & Liaw (2006): the mathematics of ``DisturbanceObserver``.
 
 Pure Python (no FMI imports, no numpy in the per-sample path).  Shipped inside
-the observer FMU as the top-level module ``lpmsm_observer_model``; importable
-in the project as ``lpmsm.fmus.observer.lpmsm_observer_model``.
+the observer FMU as the top-level module ``lpmsm_observer_model``, beside
+``lpmsm_observer_paper_values`` (this FMU's copy of ``fmus/lpmsm_paper_values.py``,
+the defaults); importable in the project as
+``lpmsm.fmus.observer.lpmsm_observer_model``.
 
 Continuous equations (Section IV-A), nominal ``M, D, Kt``::
 
@@ -86,6 +88,11 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, fields
 
+try:  # inside the project package
+    from .. import lpmsm_paper_values as paper
+except ImportError:  # inside the FMU: fmus/lpmsm_paper_values.py, shipped under this FMU's own name
+    import lpmsm_observer_paper_values as paper
+
 __all__ = ["ObserverParams", "DisturbanceObserver", "IDENTIFY_OFF", "IDENTIFY_MASS",
            "IDENTIFY_MASS_AND_DAMPING", "FIXED_PARAMETERS"]
 
@@ -146,12 +153,12 @@ class ObserverParams:
         Listing every parameter that is out of range.
     """
 
-    M: float = 4.55
-    D: float = 56.875
-    Kt: float = 35.44
-    tau: float = 1e-3
-    w: float = 0.5
-    Ts: float = 1e-3
+    M: float = paper.M
+    D: float = paper.D
+    Kt: float = paper.KT
+    tau: float = paper.TAU
+    w: float = paper.W
+    Ts: float = paper.TS
     use_gsc: bool = True
     gsc_placement: int = 0
     identify: int = IDENTIFY_MASS
@@ -159,7 +166,7 @@ class ObserverParams:
     p0_D: float = 1e10
     lam: float = 0.999
     excitation: float = 1e-3
-    i_max: float = 7.5
+    i_max: float = paper.I_MAX
     hold_correction: bool = True
     gsc_delay: int = 0
 

@@ -2,8 +2,9 @@
 
 Numpy only (no scipy, no FMI imports).  Shipped inside the ``LpmsmPlant`` FMU as the
 top-level module ``lpmsm_plant_model`` (a name unique to this FMU, since FMUs
-share the host interpreter's ``sys.modules``); the project imports it as
-``lpmsm.fmus.plant.lpmsm_plant_model``.
+share the host interpreter's ``sys.modules``), beside ``lpmsm_plant_paper_values``
+(this FMU's copy of ``fmus/lpmsm_paper_values.py``, the paper's M, D, Kt and
+current limit); the project imports it as ``lpmsm.fmus.plant.lpmsm_plant_model``.
 
 Model (SI units)
 ----------------
@@ -48,6 +49,11 @@ import random
 from dataclasses import dataclass
 
 import numpy as np
+
+try:  # inside the project package
+    from .. import lpmsm_paper_values as paper
+except ImportError:  # inside the FMU: fmus/lpmsm_paper_values.py, shipped under this FMU's own name
+    import lpmsm_plant_paper_values as paper
 
 __all__ = [
     "PlantParameterError",
@@ -111,16 +117,16 @@ class PlantParameters:
         If true, ``i_q`` equals the limited command at once (no electrical model).
     """
 
-    M: float = 4.55
-    D: float = 56.875
-    Kt: float = 35.44
+    M: float = paper.M
+    D: float = paper.D
+    Kt: float = paper.KT
     R: float = 4.25532
     L: float = 2e-3
-    Ke: float = 2.0 / 3.0 * 35.44
+    Ke: float = 2.0 / 3.0 * paper.KT
     Kp: float = 10.0
     Ki: float = 21276.6
     u_max: float = 150.0
-    i_max: float = 7.5
+    i_max: float = paper.I_MAX
     f_ci: int = 30000
     ideal_current_loop: bool = False
 

@@ -16,7 +16,7 @@ from dataclasses import replace
 
 import numpy as np
 
-from lpmsm.fmus.controller import lpmsm_design as core
+from lpmsm.paper import design as core
 from lpmsm.paper import design_readings as readings
 from lpmsm.paper import design_robust as robust
 

@@ -9,6 +9,7 @@ import pytest
 from lpmsm.fmus import build as fmu_build
 
 SHARED = Path(fmu_build.__file__).resolve().with_name("lpmsm_slave_common.py")
+VALUES = Path(fmu_build.__file__).resolve().with_name("lpmsm_paper_values.py")
 
 
 def _resources(fmu: Path) -> dict[str, bytes]:
@@ -17,17 +18,30 @@ def _resources(fmu: Path) -> dict[str, bytes]:
                 if n.startswith("resources/") and n.count("/") == 1 and n.endswith(".py")}
 
 
-@pytest.mark.parametrize("name, module", [("controller", "lpmsm_controller_slave"),
-                                          ("observer", "lpmsm_observer_slave")])
-def test_the_shared_source_ships_under_the_fmus_own_name(request, name, module):
+@pytest.mark.parametrize("name, module, shared", [
+    ("controller", "lpmsm_controller_slave", SHARED),
+    ("observer", "lpmsm_observer_slave", SHARED),
+    ("plant", "lpmsm_plant_paper_values", VALUES),
+    ("controller", "lpmsm_controller_paper_values", VALUES),
+    ("observer", "lpmsm_observer_paper_values", VALUES),
+])
+def test_the_shared_source_ships_under_the_fmus_own_name(request, name, module, shared):
     files = _resources(request.getfixturevalue(f"{name}_fmu"))
-    assert files[f"{module}.py"] == SHARED.read_bytes()
-    assert SHARED.name not in files
-    assert SHARED in fmu_build.BUILTIN[name].sources()  # so an edit of it makes the FMU stale
+    assert files[f"{module}.py"] == shared.read_bytes()
+    assert shared.name not in files
+    assert shared in fmu_build.BUILTIN[name].sources()  # so an edit of it makes the FMU stale
 
 
-def test_the_plant_ships_no_shared_module(plant_fmu):
-    assert sorted(_resources(plant_fmu)) == ["lpmsm_plant_fmu.py", "lpmsm_plant_model.py"]
+@pytest.mark.parametrize("name, modules", [
+    ("plant", ["lpmsm_plant_fmu", "lpmsm_plant_model", "lpmsm_plant_paper_values"]),
+    ("controller", ["lpmsm_controller_filters", "lpmsm_controller_fmu", "lpmsm_controller_model",
+                    "lpmsm_controller_paper_values", "lpmsm_controller_slave"]),
+    ("observer", ["lpmsm_observer_fmu", "lpmsm_observer_model", "lpmsm_observer_paper_values",
+                  "lpmsm_observer_slave"]),
+])
+def test_each_fmu_ships_exactly_its_modules(request, name, modules):
+    """Nothing else rides along (the controller ships no offline design module, no numpy/scipy code)."""
+    assert sorted(_resources(request.getfixturevalue(f"{name}_fmu"))) == [f"{m}.py" for m in modules]
 
 
 def test_no_module_name_is_shipped_by_two_fmus():

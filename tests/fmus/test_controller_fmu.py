@@ -8,7 +8,7 @@ import pytest
 from scipy import signal
 
 from fmpy_slave import Slave, run_samples
-from lpmsm.fmus.controller import lpmsm_design as design
+from lpmsm.fmus.controller import lpmsm_controller_filters as design
 
 TS = 1e-3
 KVP = design.velocity_gain(design.PlantEstimate(), 200.0)

@@ -1,18 +1,16 @@
 """The controller's pure model module, tested directly (no FMI)."""
 from __future__ import annotations
 
+import shutil
 import subprocess
 import sys
-from pathlib import Path
 
 import numpy as np
 import pytest
 from scipy import signal
 
-from lpmsm.fmus.controller import lpmsm_controller_model as model
+from lpmsm.fmus import build as fmu_build
 from lpmsm.fmus.controller.lpmsm_controller_model import ControllerFilters, ControllerParams, TwoDofController
-
-HERE = Path(model.__file__).resolve().parent
 
 
 def test_defaults_come_from_the_design_functions():
@@ -22,11 +20,20 @@ def test_defaults_come_from_the_design_functions():
     assert (p.Kpp, p.Kpi, p.Ts, p.adapt_ffc, p.w) == (11.7927, 300.7061, 1e-3, False, 0.5)
 
 
-def test_imports_as_a_top_level_module_like_inside_the_fmu():
-    code = ("import lpmsm_controller_model as m, lpmsm_design; "
-            "assert m.design is lpmsm_design; print(m.TwoDofController(m.ControllerParams()).step(1e-3, 0, 0))")
-    proc = subprocess.run([sys.executable, "-c", code], cwd=HERE, capture_output=True, text=True)
+def test_imports_as_a_top_level_module_like_inside_the_fmu(tmp_path):
+    """The FMU's resources laid out by hand (project files, shared modules under the FMU's names): the model
+    imports its neighbours as top-level modules and computes the same sample as in the package."""
+    src = fmu_build.BUILTIN["controller"]
+    for path in src.project_files:
+        shutil.copyfile(path, tmp_path / path.name)
+    for name, path in src.shared.items():
+        shutil.copyfile(path, tmp_path / f"{name}.py")
+    code = ("import sys; sys.path.insert(0, '.'); import lpmsm_controller_model as m, lpmsm_controller_filters, lpmsm_controller_paper_values; "
+            "assert m.design is lpmsm_controller_filters and m.paper is lpmsm_controller_paper_values; "
+            "print(repr(m.TwoDofController(m.ControllerParams()).step(1e-3, 0, 0)))")
+    proc = subprocess.run([sys.executable, "-I", "-c", code], cwd=tmp_path, capture_output=True, text=True)
     assert proc.returncode == 0, proc.stderr
+    assert proc.stdout.strip() == repr(TwoDofController(ControllerParams()).step(1e-3, 0, 0))
 
 
 @pytest.mark.parametrize("mu_dr, Ts", [(77.7944, 1e-3), (200.0, 5e-4)])

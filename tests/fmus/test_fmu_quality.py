@@ -101,7 +101,7 @@ drive = json.loads(sys.argv[5])
 sys.path.append(site)
 leaks = []
 for mod in ("fmus", "orchestrator", "matplotlib", "yaml", "pytest",
-            "lpmsm_design", "lpmsm_plant_model", "lpmsm_controller_model", "lpmsm_observer_model"):
+            "lpmsm_paper_values", "lpmsm_controller_filters", "lpmsm_plant_model", "lpmsm_controller_model", "lpmsm_observer_model"):
     try:
         __import__(mod)
         leaks.append(mod)

@@ -1,25 +1,29 @@
-"""Control design of the Su & Liaw (2006) 2-DOF positioning controller.
+"""Offline control design of the Su & Liaw (2006) 2-DOF positioning controller (Section III).
 
-Pure numpy/scipy module with no FMI imports.  It is used by the controller
-FMU (shipped inside it as the top-level module ``lpmsm_design``; the name is
-unique so that FMUs sharing one interpreter do not clash) and by the
-``lpmsm design`` command (imported as ``lpmsm.fmus.controller.lpmsm_design``).
+Numpy/scipy module of the paper's application, never shipped in an FMU: the
+velocity gain, reference model, feedforward and their Tustin forms, the peak
+current, the regulation responses and the position PI gains by the paper's
+reduced-model method and on the full loop, all in one :func:`design`.  It
+builds on the plain-math runtime functions the controller FMU ships,
+:mod:`lpmsm.fmus.controller.lpmsm_controller_filters` (re-exported here), and
+takes the paper's values from :mod:`lpmsm.fmus.lpmsm_paper_values`.
 
 Units are SI: positions in m, velocities in m/s, currents in A, forces in N.
-The paper's volt scaling appears only at the sensors: ``Kx`` [V/m] turns a
-position into the paper's position signal, ``Kx*Kv`` [V/(m/s)] a velocity
-into the sensed velocity signal.  The feedforward filter ``G_fc`` of eq. (11)
-maps a position command in volts (``Kx * x_cmd``) to a velocity command in
-volts; the P velocity controller ``Kvp`` [A/V] turns a velocity error in
-volts into a current command in A.
+The paper's volt scaling appears only at the sensors (``Kx`` [V/m], ``Kx*Kv``
+[V/(m/s)]); see the runtime module for the signals of ``G_fc`` and ``Kvp``.
 """
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, field
 
 import numpy as np
 from scipy import optimize
+
+from lpmsm.fmus import lpmsm_paper_values as paper_values
+from lpmsm.fmus.controller.lpmsm_controller_filters import (DesignError, PlantEstimate, ffc_continuous,
+                                                            ffc_derivative_weights, reference_model_continuous,
+                                                            reference_pole, tustin, velocity_gain)
 
 __all__ = [
     "DesignError",
@@ -48,137 +52,13 @@ __all__ = [
 ]
 
 
-class DesignError(ValueError):
-    """A design specification cannot be met (raised instead of returning NaN)."""
-
-
-@dataclass(frozen=True, slots=True, kw_only=True)
-class PlantEstimate:
-    """Nominal plant estimates and sensing factors (paper eq. 2-3).
-
-    Parameters
-    ----------
-    M : float
-        Moving mass in kg.
-    D : float
-        Viscous damping in kg/s (N s/m).
-    Kt : float
-        Force constant in N/A.
-    Kx : float
-        Position sensing factor in V/m (1 cm -> 1 V).
-    Kv : float
-        Velocity sensing factor applied after ``Kx`` (sensed velocity is
-        ``Kx*Kv*v`` volts, so 10 cm/s -> 1 V), dimensionless [s].
-    """
-
-    M: float = 4.55
-    D: float = 56.875
-    Kt: float = 35.44
-    Kx: float = 100.0
-    Kv: float = 0.1
-
-
-def velocity_gain(plant: PlantEstimate, mu_v: float) -> float:
-    """P velocity gain ``Kvp`` [A/V] placing the velocity-loop pole at ``mu_v``.
-
-    .. math:: \\mu_v = D/M + K_t K_{vp} K_x K_v / M  \\qquad (5)
-    """
-    a = plant.D / plant.M
-    if mu_v <= a:
-        raise DesignError(
-            f"velocity-loop pole mu_v={mu_v:g} rad/s must exceed the open-loop pole D/M={a:g} rad/s"
-        )
-    return (mu_v - a) * plant.M / (plant.Kt * plant.Kx * plant.Kv)
-
-
-def reference_pole(t_rc: float, fraction: float = 0.9) -> float:
-    """Repeated pole ``mu_dr`` [rad/s] of ``G_dr = (mu/(s+mu))^2`` reaching ``fraction`` at ``t_rc``.
-
-    Solves eq. (10), ``fraction = 1 - (1 + u) exp(-u)`` with ``u = mu_dr t_rc``,
-    by Newton iteration on ``u`` (the left side is monotonic in ``u``).
-    """
-    if not t_rc > 0:
-        raise DesignError(f"tracking time t_rc={t_rc!r} s must be positive")
-    if not 0.0 < fraction < 1.0:
-        raise DesignError(f"response fraction {fraction!r} must lie in (0, 1)")
-    u = 4.0
-    for _ in range(100):
-        g = 1.0 - (1.0 + u) * math.exp(-u) - fraction
-        dg = u * math.exp(-u)
-        step = g / dg
-        u -= step
-        u = max(u, 1e-9)
-        if abs(step) < 1e-14 * u:
-            break
-    return u / t_rc
-
-
-def reference_model_continuous(mu_dr: float) -> tuple[list[float], list[float]]:
-    """Reference model ``G_dr(s) = mu_dr^2 / (s + mu_dr)^2`` (eq. 7) as (num, den), descending powers of s."""
-    return [mu_dr * mu_dr], [1.0, 2.0 * mu_dr, mu_dr * mu_dr]
-
-
-def ffc_derivative_weights(plant: PlantEstimate, Kvp: float, M: float | None = None,
-                           D: float | None = None) -> tuple[float, float]:
-    """Weights ``(k2, k1)`` with ``G_fc(s) = (k2 s^2 + k1 s) G_dr(s)``, eq. (11).
-
-    ``k2 = M / (Kvp Kt Kx)`` and ``k1 = (D + Kvp Kt Kx Kv) / (Kvp Kt Kx)``, both
-    in V s^2/V and V s/V.  ``M`` and ``D`` default to the nominal estimates;
-    the adapted feedforward (eq. 36-37) passes ``M_eq`` and ``D_eq``.
-    """
-    M = plant.M if M is None else M
-    D = plant.D if D is None else D
-    g = Kvp * plant.Kt * plant.Kx
-    return M / g, (D + Kvp * plant.Kt * plant.Kx * plant.Kv) / g
-
-
-def ffc_continuous(plant: PlantEstimate, Kvp: float, mu_dr: float, M: float | None = None,
-                   D: float | None = None) -> tuple[list[float], list[float]]:
-    """Realizable command feedforward ``G_fc(s)`` of eq. (11) as (num, den).
-
-    .. math:: G_{fc}(s) = \\frac{\\mu_{dr}^2 [M s^2 + (D + K_{vp} K_t K_x K_v) s]}
-              {K_{vp} K_t K_x (s + \\mu_{dr})^2}
-
-    Input: position command in volts; output: velocity command in volts.
-    """
-    k2, k1 = ffc_derivative_weights(plant, Kvp, M, D)
-    m2 = mu_dr * mu_dr
-    return [m2 * k2, m2 * k1, 0.0], [1.0, 2.0 * mu_dr, m2]
-
-
-def tustin(num: list[float], den: list[float], Ts: float) -> tuple[list[float], list[float]]:
-    """Bilinear (Tustin) transform of a proper ``num(s)/den(s)`` of order <= 2.
-
-    Substitutes ``s = (2/Ts) (z - 1)/(z + 1)`` and returns ``(b, a)`` in
-    descending powers of z (equivalently ascending powers of z^-1) with
-    ``a[0] = 1`` and ``len(b) == len(a) == len(den)``.
-    """
-    n = len(den) - 1
-    if n not in (1, 2) or len(num) > len(den):
-        raise DesignError(f"tustin() handles proper transfer functions of order 1 or 2, got num={num}, den={den}")
-    num = [0.0] * (len(den) - len(num)) + list(num)
-    k = 2.0 / Ts
-    if n == 1:
-        def sub(c):
-            c1, c0 = c
-            return [c1 * k + c0, -c1 * k + c0]
-    else:
-        def sub(c):
-            c2, c1, c0 = c
-            kk = k * k
-            return [c2 * kk + c1 * k + c0, 2.0 * c0 - 2.0 * c2 * kk, c2 * kk - c1 * k + c0]
-    b, a = sub(num), sub(den)
-    a0 = a[0]
-    return [x / a0 for x in b], [x / a0 for x in a]
-
-
 # ---------------------------------------------------------------------------
 # Specifications and the complete design (Section III)
 # ---------------------------------------------------------------------------
 
-#: Position PI gains published in eq. (31) of the paper.
-PAPER_KPP = 11.7927
-PAPER_KPI = 300.7061
+#: Position PI gains published in eq. (31) of the paper (owner: :mod:`lpmsm.fmus.lpmsm_paper_values`).
+PAPER_KPP = paper_values.KPP
+PAPER_KPI = paper_values.KPI
 
 
 @dataclass(frozen=True, slots=True, kw_only=True)
@@ -218,16 +98,16 @@ class DesignSpec:
     """
 
     plant: PlantEstimate = field(default_factory=PlantEstimate)
-    t_rc: float = 0.05
+    t_rc: float = paper_values.T_RC
     rise_fraction: float = 0.9
-    velocity_ratio: float = 10.0
+    velocity_ratio: float = paper_values.VELOCITY_RATIO
     load_step: float = 1.0
     dip: float = 10e-6
     restore_time: float = 0.1
     restore_fraction: float = 0.1
-    tau: float = 1e-3
-    w: float = 0.5
-    Ts: float = 1e-3
+    tau: float = paper_values.TAU
+    w: float = paper_values.W
+    Ts: float = paper_values.TS
     step: float = 0.01
 
     def __post_init__(self) -> None:
