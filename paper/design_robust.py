@@ -44,6 +44,7 @@ import numpy as np
 from scipy import optimize
 
 from lpmsm.fmus.controller.lpmsm_controller_filters import DesignError, PlantEstimate, tustin
+from lpmsm.paper.design_choices import GSC_PLACEMENTS  # re-exported: the readings this analysis models
 
 __all__ = [
     "LoopModel",
@@ -64,11 +65,6 @@ W_SEARCH_MAX = 100.0
 
 _GRID_POINTS = 8001
 
-#: ``gsc_placement`` values, as in the observer FMU, with what each means for the compensation loop.
-GSC_PLACEMENTS = {
-    0: "G_sc on the observer's command branch (the compensation loop sees G_sc)",
-    1: "G_sc on the identifier's signal only (no G_sc in the compensation loop)",
-}
 
 
 @dataclass(frozen=True, slots=True, kw_only=True)

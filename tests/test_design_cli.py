@@ -119,3 +119,16 @@ def test_margin_point_stability_is_reported(capsys, argv, stable, stable_discret
     s = json.loads(capsys.readouterr().out)
     assert s["closed_loop_stable"] is stable
     assert s["closed_loop_stable_discrete"] is stable_discrete
+
+
+def test_building_the_parser_imports_no_design_code():
+    """``lpmsm`` imports every command module to build its parser: the design command's must stay light."""
+    import subprocess
+    import sys
+    code = ("import sys; from lpmsm.orchestrator.cli import build_parser; build_parser(); "
+            "print(' '.join(sorted(m for m in sys.modules if m.split('.')[0] in ('scipy', 'matplotlib') "
+            "or m in ('lpmsm.paper.design', 'lpmsm.paper.design_report', 'lpmsm.paper.design_robust', "
+            "'lpmsm.paper.design_readings'))))")
+    proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=60)
+    assert proc.returncode == 0, proc.stderr
+    assert proc.stdout.split() == []
