@@ -84,7 +84,8 @@ BUILTIN: dict[str, FmuSource] = {
         script=HERE / "plant" / "lpmsm_plant_fmu.py",
         project_files=(HERE / "plant" / "lpmsm_plant_model.py",),
         documentation=HERE / "plant" / "documentation",
-        shared={"lpmsm_plant_paper_values": HERE / "lpmsm_paper_values.py"},
+        shared={"lpmsm_plant_slave": HERE / "lpmsm_slave_common.py",
+                "lpmsm_plant_paper_values": HERE / "lpmsm_paper_values.py"},
     ),
     "controller": FmuSource(
         model="TwoDofController",

@@ -1,31 +1,46 @@
-"""FMI guard shared by the sampled pythonfmu slaves (controller and observer).
+"""FMI guard shared by the project's pythonfmu slaves (plant, controller and observer).
 
-One source file, shipped into each FMU that uses it under a module name of
-that FMU's own (``lpmsm_controller_slave``, ``lpmsm_observer_slave``; see
-``FmuSource.shared`` in :mod:`lpmsm.fmus.build`): pythonfmu FMUs share the host
-interpreter's ``sys.modules``, so two FMUs shipping a module of the same name
-would run each other's copy.  Numpy-free; needs only pythonfmu.
+One source file, shipped into each FMU under a module name of that FMU's own
+(``lpmsm_plant_slave``, ``lpmsm_controller_slave``, ``lpmsm_observer_slave``;
+see ``FmuSource.shared`` in :mod:`lpmsm.fmus.build`): pythonfmu FMUs share the
+host interpreter's ``sys.modules``, so two FMUs shipping a module of the same
+name would run each other's copy.  Numpy-free; needs only pythonfmu.
 
-:class:`SampledSlave` holds what the two sampled slaves do alike:
+:class:`GuardedSlave`, the base of every slave, owns the FMI variability rule
+for parameters (FMI 2.0, section 2.2.7): a parameter declared ``fixed`` may be
+set only before the end of initialization, a ``tunable`` one also during the
+run.  Which is which comes from the variables' declared variability, nothing
+else.  At ``exit_initialization_mode`` the slave remembers the fixed values;
+:meth:`GuardedSlave._fixed_change` names every fixed parameter set since, and
+the slave refuses each step while one differs (logged with status error, the
+step returns ``False``, which pythonfmu returns as fmi2Discard; the state does
+not advance, so setting the value back lets the run go on).
+:meth:`GuardedSlave._tunables_changed` tells when a tunable parameter was set
+since its values were last applied.
+
+pythonfmu 0.7.0 cannot refuse the set call itself: it ignores what
+``set_real`` returns, and an exception there becomes fmi2Fatal.  So a change is
+noticed by comparing values at the next step.  (Custom setter closures on the
+pythonfmu variables were tried first: with them the host interpreter crashed
+at exit in about half the runs when started without its site module.)
+Nothing here logs from ``__init__``: ``self.log()`` there can crash the
+process at free time.
+
+:class:`SampledSlave` adds what the two sampled slaves (controller and
+observer) do alike:
 
 - ``exit_initialization_mode`` builds the model from the parameters and
   publishes a preview of sample 0; an invalid parameter is logged then and
   again at every step (pythonfmu cannot return an error from that callback,
   and a raise would be fmi2Fatal);
-- ``do_step(t, h)`` refuses ``h`` other than the model's ``Ts`` (relative
-  tolerance :data:`STEP_RTOL`), retunes the model when a parameter was set
-  since the last step, refuses a non-finite input, computes the sample, and
-  turns any refusal or exception into a logged message (status error) and
-  ``False``, which pythonfmu returns as fmi2Discard.
+- ``do_step(t, h)`` refuses a fixed parameter set during the run, refuses
+  ``h`` other than the model's ``Ts`` (relative tolerance :data:`STEP_RTOL`),
+  retunes the model when a tunable parameter was set since the last step,
+  refuses a non-finite input, computes the sample, and turns any refusal or
+  exception into a logged message (status error) and ``False``.
 
-A parameter set during the run is noticed by comparing the parameter values
-each step with those last applied.  (Custom setter closures on the pythonfmu
-variables were tried first: with them the host interpreter crashed at exit in
-about half the runs when started without its site module.)  Nothing here logs
-from ``__init__``: ``self.log()`` there can crash the process at free time.
-
-The plant's guard is not here: it checks its own clock, takes partial steps
-of any length and refuses with fmi2Discard status, so little of it is alike.
+The plant's step is its own (it checks its own clock and takes partial steps
+of any length), on :class:`GuardedSlave`.
 """
 from __future__ import annotations
 
@@ -33,10 +48,10 @@ import math
 from abc import abstractmethod
 from operator import attrgetter
 
-from pythonfmu import Fmi2Slave
+from pythonfmu import Fmi2Causality, Fmi2Slave, Fmi2Variability
 from pythonfmu.enums import Fmi2Status
 
-__all__ = ["STEP_RTOL", "SampledSlave"]
+__all__ = ["STEP_RTOL", "GuardedSlave", "SampledSlave"]
 
 #: Relative tolerance [1] of the check ``|h - Ts| <= STEP_RTOL * Ts`` on the communication step.
 STEP_RTOL = 1e-6
@@ -44,44 +59,92 @@ STEP_RTOL = 1e-6
 
 def _values_getter(names: tuple[str, ...]):
     """Function of an object returning the tuple of its attributes ``names``."""
+    if not names:
+        return lambda obj: ()
     get = attrgetter(*names)
     return get if len(names) > 1 else (lambda obj: (get(obj),))
 
 
-class SampledSlave(Fmi2Slave):
+class GuardedSlave(Fmi2Slave):
+    """Base of the project's slaves: the FMI rule on fixed and tunable parameters, from declared variability.
+
+    A subclass calls :meth:`_freeze_parameters` at the end of initialization
+    (``exit_initialization_mode``), then in every ``do_step`` refuses the step
+    when :meth:`_fixed_change` returns a reason, and, when
+    :meth:`_tunables_changed` is true, applies its tunable parameters and calls
+    :meth:`_tunables_applied` (not when the model refused them, so that a
+    refused value is refused again at the next step).
+    """
+
+    def __init__(self, **kwargs):
+        super().__init__(**kwargs)
+        self._fixed_names: tuple[str, ...] = ()
+        self._fixed_values: tuple = ()
+        self._fixed_getter = _values_getter(())
+        self._tunable_getter = _values_getter(())
+        self._tunable_applied: tuple | None = None
+
+    def _parameters_of(self, variability: Fmi2Variability) -> tuple[str, ...]:
+        """Names of the registered parameters declared with ``variability``, in registration order."""
+        return tuple(v.name for v in self.vars.values()
+                     if v.causality == Fmi2Causality.parameter and v.variability == variability)
+
+    def _freeze_parameters(self) -> None:
+        """End of initialization: remember the fixed parameters' values and the tunable ones' as applied."""
+        self._fixed_names = self._parameters_of(Fmi2Variability.fixed)
+        self._fixed_getter = _values_getter(self._fixed_names)
+        self._fixed_values = self._fixed_getter(self)
+        self._tunable_getter = _values_getter(self._parameters_of(Fmi2Variability.tunable))
+        self._tunable_applied = self._tunable_getter(self)
+
+    def _fixed_change(self) -> str | None:
+        """A reason naming every fixed parameter set since initialization with another value, else None."""
+        now = self._fixed_getter(self)
+        if now == self._fixed_values:
+            return None
+        changed = ", ".join(f"{name} ({old!r} -> {new!r})" for name, old, new
+                            in zip(self._fixed_names, self._fixed_values, now) if not old == new)
+        return (f"fixed parameter set after initialization: {changed}; a fixed parameter may change only "
+                "before the end of initialization (FMI 2.0), so the step is refused until it is set back")
+
+    def _tunables_changed(self) -> bool:
+        """True when a tunable parameter holds another value than when :meth:`_tunables_applied` was last called."""
+        return self._tunable_getter(self) != self._tunable_applied
+
+    def _tunables_applied(self) -> None:
+        """Record the tunable parameters' current values as applied (after the model accepted them)."""
+        self._tunable_applied = self._tunable_getter(self)
+
+
+class SampledSlave(GuardedSlave):
     """Base of a slave that runs a sampled model at exactly its sample period ``Ts``.
 
-    A subclass sets :attr:`model_class`, :attr:`parameter_names` and
-    :attr:`input_names`, and implements :meth:`_params` and :meth:`_publish`;
-    the model is ``self._model`` (``None`` before initialization).  The model
-    must offer ``params.Ts`` (sample period in s), ``retune(params)`` and
-    ``step(*inputs, commit=...)``.  Messages are logged as
-    ``"<class name>: <reason>"``.
+    A subclass sets :attr:`model_class` and :attr:`input_names`, and
+    implements :meth:`_params` and :meth:`_publish`; the model is
+    ``self._model`` (``None`` before initialization).  The model must offer
+    ``params.Ts`` (sample period in s), ``retune(params)`` (a change of the
+    tunable parameters only) and ``step(*inputs, commit=...)``.  Messages are
+    logged as ``"<class name>: <reason>"``.
 
     Attributes
     ----------
     model_class : type
         Called with the parameters returned by :meth:`_params` to build the model.
-    parameter_names : tuple of str
-        Attributes of the slave whose change during the run triggers a retune.
     input_names : tuple of str
         The model's inputs, in the order of its ``step`` arguments; each must be finite.
     """
 
     model_class: type
-    parameter_names: tuple[str, ...]
     input_names: tuple[str, ...]
 
     def __init_subclass__(cls, **kwargs):
         super().__init_subclass__(**kwargs)
-        for names, getter in (("parameter_names", "_parameter_values"), ("input_names", "_input_values")):
-            if names in cls.__dict__:
-                setattr(cls, getter, staticmethod(_values_getter(tuple(cls.__dict__[names]))))
+        if "input_names" in cls.__dict__:
+            cls._input_values = staticmethod(_values_getter(tuple(cls.__dict__["input_names"])))
 
     def __init__(self, **kwargs):
         super().__init__(**kwargs)
         self._model = None
-        self._applied = None  # parameter values the model was built or retuned with
         self._error = None    # initialization failure, reported again at every step
 
     @abstractmethod
@@ -109,8 +172,8 @@ class SampledSlave(Fmi2Slave):
 
     def exit_initialization_mode(self):
         try:
+            self._freeze_parameters()
             self._model = self.model_class(self._params())
-            self._applied = self._parameter_values(self)
             self._error = None
             self._sample(commit=False)
         except Exception as exc:  # reported here and again on every do_step (pythonfmu cannot return an error)
@@ -121,13 +184,16 @@ class SampledSlave(Fmi2Slave):
         try:
             if self._error is not None:
                 return self._fail(self._error)
+            reason = self._fixed_change()
+            if reason is not None:
+                return self._fail(f"{reason} (at t={current_time!r} s)")
             Ts = self._model.params.Ts
             if abs(step_size - Ts) > STEP_RTOL * Ts:
                 return self._fail(f"communication step {step_size!r} s at t={current_time!r} s differs from "
                                   f"the sample period Ts={Ts!r} s the filters are discretized for")
-            if self._parameter_values(self) != self._applied:  # a parameter was set since the last step
+            if self._tunables_changed():
                 self._model.retune(self._params())
-                self._applied = self._parameter_values(self)
+                self._tunables_applied()
             reason = self._sample(commit=True)
             if reason is not None:
                 return self._fail(f"{reason} at t={current_time!r} s")

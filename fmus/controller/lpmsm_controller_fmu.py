@@ -55,7 +55,6 @@ class TwoDofController(slave.SampledSlave):
                    "SI units; volts only at the sensors (Kx, Kv).")
     default_experiment = DefaultExperiment(start_time=0.0, stop_time=0.5, step_size=1e-3)
     model_class = ControllerModel
-    parameter_names = (*(name for name, _, _ in _REAL_PARAMETERS), "adapt_ffc")
     input_names = ("x_cmd", "x", "v", "dM_hat", "dD_hat")  # the order of ControllerModel.step's arguments
 
     def __init__(self, **kwargs):

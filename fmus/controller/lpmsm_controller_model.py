@@ -50,7 +50,7 @@ start value other than zero acts as a step at the start time.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field, fields
+from dataclasses import dataclass, field
 
 try:  # inside the project package
     from . import lpmsm_controller_filters as design
@@ -60,7 +60,7 @@ except ImportError:  # inside the FMU: shipped as top-level modules next to this
     import lpmsm_controller_paper_values as paper
 
 __all__ = ["DEFAULT_KVP", "DEFAULT_MU_DR", "DEFAULT_KPP", "DEFAULT_KPI", "ControllerParams",
-           "ControllerFilters", "TwoDofController", "FIXED_PARAMETERS"]
+           "ControllerFilters", "TwoDofController"]
 
 #: Paper design specs: velocity-loop pole mu_v = 10/t_rc with t_rc = 0.05 s (eq. 5, 10).
 DEFAULT_KVP: float = design.velocity_gain(design.PlantEstimate(), paper.VELOCITY_RATIO / paper.T_RC)  # 2.407 A/V
@@ -68,9 +68,6 @@ DEFAULT_MU_DR: float = design.reference_pole(paper.T_RC)  # 77.7944 rad/s
 #: Published position PI gains, eq. (31).
 DEFAULT_KPP: float = paper.KPP
 DEFAULT_KPI: float = paper.KPI
-
-#: Parameters that shape the discrete filters and cannot change after initialization.
-FIXED_PARAMETERS = ("mu_dr", "Ts")
 
 
 def _positive(name: str, value: float, problems: list[str]) -> None:
@@ -146,15 +143,6 @@ class ControllerParams:
         object.__setattr__(self, "plant", design.PlantEstimate(
             M=float(self.M), D=float(self.D), Kt=float(self.Kt), Kx=float(self.Kx), Kv=float(self.Kv)))
 
-    def changes(self, **values) -> "ControllerParams":
-        """A copy with ``values`` replaced (validated again)."""
-        current = {f.name: getattr(self, f.name) for f in fields(self) if f.init}
-        unknown = sorted(set(values) - set(current))
-        if unknown:
-            raise ValueError(f"unknown controller parameters {unknown}; expected some of {sorted(current)}")
-        current.update(values)
-        return ControllerParams(**current)
-
 
 @dataclass(frozen=True, slots=True, kw_only=True)
 class ControllerFilters:
@@ -208,15 +196,10 @@ class TwoDofController:
     def retune(self, params: ControllerParams) -> None:
         """Switch to new tunable parameters, keeping every filter state.
 
-        Raises
-        ------
-        ValueError
-            If a parameter of :data:`FIXED_PARAMETERS` differs.
+        ``params`` must keep the ``mu_dr`` and ``Ts`` the filters were designed
+        for: the FMU declares them fixed, and its slave layer refuses a change
+        of a fixed parameter before it reaches the model.
         """
-        for name in FIXED_PARAMETERS:
-            if getattr(params, name) != getattr(self.params, name):
-                raise ValueError(f"parameter {name} is fixed after initialization "
-                                 f"({getattr(self.params, name)!r} -> {getattr(params, name)!r})")
         self.params = params
         self._k2, self._k1 = design.ffc_derivative_weights(params.plant, params.Kvp)
 

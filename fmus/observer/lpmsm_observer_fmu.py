@@ -63,7 +63,6 @@ class DisturbanceObserver(slave.SampledSlave):
                    "SI units.")
     default_experiment = DefaultExperiment(start_time=0.0, stop_time=0.5, step_size=1e-3)
     model_class = ObserverModel
-    parameter_names = tuple(name for name, *_ in _PARAMETERS)
     input_names = ("iq_c", "v", "x")  # the order of ObserverModel.step's arguments
 
     def __init__(self, **kwargs):

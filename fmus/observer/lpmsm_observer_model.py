@@ -86,7 +86,7 @@ up under forgetting.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, fields
+from dataclasses import dataclass
 
 try:  # inside the project package
     from .. import lpmsm_paper_values as paper
@@ -94,15 +94,12 @@ except ImportError:  # inside the FMU: fmus/lpmsm_paper_values.py, shipped under
     import lpmsm_observer_paper_values as paper
 
 __all__ = ["ObserverParams", "DisturbanceObserver", "IDENTIFY_OFF", "IDENTIFY_MASS",
-           "IDENTIFY_MASS_AND_DAMPING", "FIXED_PARAMETERS"]
+           "IDENTIFY_MASS_AND_DAMPING"]
 
 IDENTIFY_OFF = 0
 IDENTIFY_MASS = 1
 IDENTIFY_MASS_AND_DAMPING = 2
 
-#: Parameters that shape the filters or the identifier's structure; fixed after initialization.
-FIXED_PARAMETERS = ("M", "D", "Kt", "tau", "Ts", "use_gsc", "gsc_placement", "identify", "p0_M", "p0_D", "lam",
-                    "hold_correction", "gsc_delay")
 
 
 @dataclass(frozen=True, slots=True, kw_only=True)
@@ -199,14 +196,6 @@ class ObserverParams:
         if problems:
             raise ValueError("invalid observer parameters: " + "; ".join(problems))
 
-    def changes(self, **values) -> "ObserverParams":
-        """A copy with ``values`` replaced (validated again)."""
-        current = {f.name: getattr(self, f.name) for f in fields(self)}
-        unknown = sorted(set(values) - set(current))
-        if unknown:
-            raise ValueError(f"unknown observer parameters {unknown}; expected some of {sorted(current)}")
-        current.update(values)
-        return ObserverParams(**current)
 
     def lowpass(self) -> tuple[float, float]:
         """Tustin of ``1/(1+tau s)``: ``(b0, a1)``, with ``b1 = b0``, ascending powers of z^-1."""
@@ -256,15 +245,10 @@ class DisturbanceObserver:
     def retune(self, params: ObserverParams) -> None:
         """Switch to new tunable parameters (``w``, ``excitation``, ``i_max``), keeping the state.
 
-        Raises
-        ------
-        ValueError
-            If a parameter of :data:`FIXED_PARAMETERS` differs.
+        Every other parameter must keep the value the filters and the identifier
+        were built with: the FMU declares them fixed, and its slave layer refuses
+        a change of a fixed parameter before it reaches the model.
         """
-        for name in FIXED_PARAMETERS:
-            if getattr(params, name) != getattr(self.params, name):
-                raise ValueError(f"parameter {name} is fixed after initialization "
-                                 f"({getattr(self.params, name)!r} -> {getattr(params, name)!r})")
         self.params = params
 
     def step(self, iq_c: float, v: float, x: float, *, commit: bool = True

@@ -5,7 +5,10 @@ This module only declares the FMI variables and calls the pure model
 description carries its unit; ``documentation/index.html`` describes them all.
 
 Status policy: ``do_step`` never lets a Python exception escape (that would be
-fmi2Fatal).  Invalid parameters, non-finite inputs, a communication point that
+fmi2Fatal).  A fixed parameter set after initialization is refused at every step
+until set back (the rule of ``GuardedSlave`` in ``lpmsm_plant_slave``, this FMU's
+copy of ``fmus/lpmsm_slave_common.py``; fixed or tunable is each variable's
+declared variability).  Invalid parameters, non-finite inputs, a communication point that
 does not continue the FMU's own clock and any unexpected exception are logged
 (category ``logStatusError`` or ``logStatusDiscard``, with the reason) and the
 step returns fmi2Discard; these checks run before the state changes, so a
@@ -15,10 +18,11 @@ from __future__ import annotations
 
 import math
 
-from pythonfmu import Boolean, DefaultExperiment, Fmi2Causality, Fmi2Initial, Fmi2Slave, Fmi2Variability, Integer, Real
+from pythonfmu import Boolean, DefaultExperiment, Fmi2Causality, Fmi2Initial, Fmi2Variability, Integer, Real
 from pythonfmu.enums import Fmi2Status
 
 import lpmsm_plant_model as model
+import lpmsm_plant_slave as slave  # fmus/lpmsm_slave_common.py, shipped under this FMU's own name
 
 _PAR, _TUN, _FIX = Fmi2Causality.parameter, Fmi2Variability.tunable, Fmi2Variability.fixed
 
@@ -41,7 +45,7 @@ _DESCRIPTIONS = {
 }
 
 
-class LpmsmPlant(Fmi2Slave):
+class LpmsmPlant(slave.GuardedSlave):
     """LPMSM positioning plant, eq. (1), with the 30 kHz PI current loop of its inverter."""
 
     author = "lpmsm-cosim developers"
@@ -71,7 +75,6 @@ class LpmsmPlant(Fmi2Slave):
         self.noise_seed = 0
         self._state = model.PlantState()
         self._disc: model.Discretization | None = None
-        self._key: tuple = ()
         self._t0 = 0.0
         self._failure = ""
 
@@ -132,11 +135,10 @@ class LpmsmPlant(Fmi2Slave):
                                      ideal_current_loop=bool(self.ideal_current_loop))
 
     def _refresh(self) -> model.Discretization:
-        """Rebuild the discrete matrices when a (tunable) parameter changed."""
-        key = (self.M, self.D, self.Kt, self.i_max)
-        if self._disc is None or key != self._key:
+        """Rebuild the discrete matrices when a tunable parameter changed (fixed ones are refused before)."""
+        if self._disc is None or self._tunables_changed():
             self._disc = model.discretize(self._parameters())
-            self._key = key
+            self._tunables_applied()
         return self._disc
 
     def _publish(self) -> None:
@@ -160,6 +162,7 @@ class LpmsmPlant(Fmi2Slave):
     def exit_initialization_mode(self):
         try:
             self._failure = ""
+            self._freeze_parameters()
             self._disc = None
             self._refresh()
             if self.x_resolution <= 0.0 or not math.isfinite(self.x_resolution):
@@ -177,6 +180,9 @@ class LpmsmPlant(Fmi2Slave):
         try:
             if self._failure:
                 return self._refuse(self._failure, Fmi2Status.error)
+            reason = self._fixed_change()
+            if reason is not None:
+                return self._refuse(f"{reason} (at t={current_time!r} s)", Fmi2Status.error)
             d = self._refresh()
             s = self._state
             f_ci = d.params.f_ci

@@ -19,6 +19,7 @@ def _resources(fmu: Path) -> dict[str, bytes]:
 
 
 @pytest.mark.parametrize("name, module, shared", [
+    ("plant", "lpmsm_plant_slave", SHARED),
     ("controller", "lpmsm_controller_slave", SHARED),
     ("observer", "lpmsm_observer_slave", SHARED),
     ("plant", "lpmsm_plant_paper_values", VALUES),
@@ -33,7 +34,7 @@ def test_the_shared_source_ships_under_the_fmus_own_name(request, name, module, 
 
 
 @pytest.mark.parametrize("name, modules", [
-    ("plant", ["lpmsm_plant_fmu", "lpmsm_plant_model", "lpmsm_plant_paper_values"]),
+    ("plant", ["lpmsm_plant_fmu", "lpmsm_plant_model", "lpmsm_plant_paper_values", "lpmsm_plant_slave"]),
     ("controller", ["lpmsm_controller_filters", "lpmsm_controller_fmu", "lpmsm_controller_model",
                     "lpmsm_controller_paper_values", "lpmsm_controller_slave"]),
     ("observer", ["lpmsm_observer_fmu", "lpmsm_observer_model", "lpmsm_observer_paper_values",

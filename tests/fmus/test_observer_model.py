@@ -1,6 +1,8 @@
 """The observer's pure model module, tested directly (no FMI)."""
 from __future__ import annotations
 
+from dataclasses import replace
+
 import numpy as np
 import pytest
 from scipy import signal
@@ -33,20 +35,17 @@ def test_a_preview_does_not_change_the_state():
     ({"excitation": -1.0, "D": -2.0}, "D=-2.0 must be >= 0; excitation=-1.0 must be >= 0"),
     ({"identify": 5}, "identify=5 must be 0 (off), 1 (mass) or 2 (mass and damping)"),
     ({"gsc_placement": 3}, "gsc_placement=3 must be 0 (command branch) or 1 (identifier only)"),
-    ({"mass": 1.0}, "unknown observer parameters ['mass']"),
 ])
 def test_invalid_parameters_are_named(values, expected):
     with pytest.raises(ValueError) as info:
-        ObserverParams().changes(**values)
+        replace(ObserverParams(), **values)
     assert expected in str(info.value)
 
 
-def test_only_tunable_parameters_can_be_retuned():
+def test_a_retune_applies_the_tunable_parameters():
     o = DisturbanceObserver(ObserverParams())
-    o.retune(o.params.changes(w=0.2, i_max=5.0, excitation=0.0))
-    assert o.params.w == 0.2
-    with pytest.raises(ValueError, match="parameter identify is fixed after initialization"):
-        o.retune(o.params.changes(identify=2))
+    o.retune(replace(o.params, w=0.2, i_max=5.0, excitation=0.0))
+    assert (o.params.w, o.params.i_max, o.params.excitation) == (0.2, 5.0, 0.0)
 
 
 def _identify_through_dead_time(n_plant: int, gsc_delay: int, M_true: float = 4.55 + 11.08) -> float:
