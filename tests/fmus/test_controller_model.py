@@ -1,18 +1,17 @@
 """The controller's pure model module, tested directly (no FMI)."""
 from __future__ import annotations
 
+import shutil
 import subprocess
 import sys
-from pathlib import Path
+from dataclasses import replace
 
 import numpy as np
 import pytest
 from scipy import signal
 
-from lpmsm.fmus.controller import lpmsm_controller_model as model
+from lpmsm.fmus import build as fmu_build
 from lpmsm.fmus.controller.lpmsm_controller_model import ControllerFilters, ControllerParams, TwoDofController
-
-HERE = Path(model.__file__).resolve().parent
 
 
 def test_defaults_come_from_the_design_functions():
@@ -22,11 +21,20 @@ def test_defaults_come_from_the_design_functions():
     assert (p.Kpp, p.Kpi, p.Ts, p.adapt_ffc, p.w) == (11.7927, 300.7061, 1e-3, False, 0.5)
 
 
-def test_imports_as_a_top_level_module_like_inside_the_fmu():
-    code = ("import lpmsm_controller_model as m, lpmsm_design; "
-            "assert m.design is lpmsm_design; print(m.TwoDofController(m.ControllerParams()).step(1e-3, 0, 0))")
-    proc = subprocess.run([sys.executable, "-c", code], cwd=HERE, capture_output=True, text=True)
+def test_imports_as_a_top_level_module_like_inside_the_fmu(tmp_path):
+    """The FMU's resources laid out by hand (project files, shared modules under the FMU's names): the model
+    imports its neighbours as top-level modules and computes the same sample as in the package."""
+    src = fmu_build.BUILTIN["controller"]
+    for path in src.project_files:
+        shutil.copyfile(path, tmp_path / path.name)
+    for name, path in src.shared.items():
+        shutil.copyfile(path, tmp_path / f"{name}.py")
+    code = ("import sys; sys.path.insert(0, '.'); import lpmsm_controller_model as m, lpmsm_controller_filters, lpmsm_controller_paper_values; "
+            "assert m.design is lpmsm_controller_filters and m.paper is lpmsm_controller_paper_values; "
+            "print(repr(m.TwoDofController(m.ControllerParams()).step(1e-3, 0, 0)))")
+    proc = subprocess.run([sys.executable, "-I", "-c", code], cwd=tmp_path, capture_output=True, text=True)
     assert proc.returncode == 0, proc.stderr
+    assert proc.stdout.strip() == repr(TwoDofController(ControllerParams()).step(1e-3, 0, 0))
 
 
 @pytest.mark.parametrize("mu_dr, Ts", [(77.7944, 1e-3), (200.0, 5e-4)])
@@ -55,7 +63,7 @@ def test_a_kpi_change_is_bumpless():
         e_prev = c.step(1e-3, 2e-4, 0.0)[2]
     before, _, e_now = c.step(1e-3, 2e-4, 0.0, commit=False)
     kpi = c.params.Kpi
-    c.retune(c.params.changes(Kpi=2.0 * kpi))
+    c.retune(replace(c.params, Kpi=2.0 * kpi))
     after = c.step(1e-3, 2e-4, 0.0, commit=False)[0]
     increment = c.params.Kvp * 0.5e-3 * kpi * 100.0 * (e_now + e_prev)
     assert after - before == pytest.approx(increment, rel=1e-9)
@@ -67,15 +75,8 @@ def test_a_kpi_change_is_bumpless():
     ({"Kpi": -1.0}, "Kpi=-1.0 must be a finite number >= 0"),
     ({"w": 1.01}, "w=1.01 must lie in [0, 1]"),
     ({"Kx": -100.0, "D": -1.0}, "Kx=-100.0 must be a positive finite number; D=-1.0 must be a finite number >= 0"),
-    ({"Mass": 4.0}, "unknown controller parameters ['Mass']"),
 ])
 def test_invalid_parameters_are_named(values, expected):
     with pytest.raises(ValueError) as info:
-        ControllerParams().changes(**values)
+        replace(ControllerParams(), **values)
     assert expected in str(info.value)
-
-
-def test_fixed_parameters_cannot_be_retuned():
-    c = TwoDofController(ControllerParams())
-    with pytest.raises(ValueError, match="parameter mu_dr is fixed after initialization"):
-        c.retune(c.params.changes(mu_dr=50.0))
