@@ -69,10 +69,14 @@ def test_report_from_an_empty_directory(installed, tmp_path):
     assert not list(site.rglob("*.fmu"))
 
     # a shipped scenario by name, from another empty directory: the same results as in the report
+    # (whose 26 cases are the other shipped scenarios, run from site-packages)
     other = _empty_dir(tmp_path, "other")
     _run([bin_dir / "lpmsm", "run", "fig7d-proposed", "--out", "r", "--quiet"], cwd=other, env=env)
     for name in ("metrics.json", "signals.csv"):
         assert (other / "r" / name).read_bytes() == (work / "report" / "runs" / "fig7d" / name).read_bytes()
+    # the one shipped scenario the report does not run
+    _run([bin_dir / "lpmsm", "run", "base-closed-loop", "--out", "b", "--quiet"], cwd=other, env=env)
+    assert json.loads((other / "b" / "run.json").read_text())["status"] == "complete"
 
 
 def test_commands_from_an_empty_directory(installed, tmp_path):
