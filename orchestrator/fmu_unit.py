@@ -244,12 +244,14 @@ class FmuUnit:
         From :func:`describe`.
     start : sequence of (str, value)
         Start values set before initialization.
+    inputs : sequence of (str, value)
+        Input values at the start time, set in initialization mode.
     stop_time : float
         Passed to ``setupExperiment`` / ``enterInitializationMode`` (seconds).
     """
 
     def __init__(self, name: str, info: FmuInfo, start: Sequence[tuple[str, Any]] = (), *,
-                 stop_time: float | None = None) -> None:
+                 inputs: Sequence[tuple[str, Any]] = (), stop_time: float | None = None) -> None:
         import fmpy
 
         self.name = name
@@ -264,13 +266,16 @@ class FmuUnit:
         self._dir = tempfile.mkdtemp(prefix=f"lpmsm_{name}_")
         try:
             fmpy.extract(str(info.path), unzipdir=self._dir)
-            self._instantiate(stop_time, start)
+            self._instantiate(stop_time, start, inputs)
         except BaseException:
             self.close()
             raise
 
     # --------------------------------------------------------------- life cycle
-    def _instantiate(self, stop_time: float | None, start: Sequence[tuple[str, Any]]) -> None:
+    def _instantiate(self, stop_time: float | None, start: Sequence[tuple[str, Any]],
+                     inputs: Sequence[tuple[str, Any]]) -> None:
+        """Instantiate; set ``start`` values, enter initialization mode, set ``inputs``
+        (their values at the start time, as FMI prescribes for inputs), exit it."""
         from fmpy.fmi1 import FMICallException
 
         kwargs = dict(guid=self.info.guid, unzipDirectory=self._dir, modelIdentifier=self.info.model_identifier,
@@ -307,6 +312,8 @@ class FmuUnit:
             self.set_value(var, value, 0.0)
         self._guard(lambda: fmu.enterInitializationMode() if self.version == 2 else
                     fmu.enterInitializationMode(startTime=0.0, stopTime=stop_time), 0.0)
+        for var, value in inputs:
+            self.set_value(var, value, 0.0)
         self._guard(fmu.exitInitializationMode, 0.0)
         self._bind_out: list[_Group] = []
         self._bind_in: list[_Group] = []

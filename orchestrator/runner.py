@@ -148,7 +148,8 @@ def run_scenario(scenario: Scenario | Path | str, out_dir: Path | str | None = N
     master = None
     try:
         for spec in scn.fmus:
-            units[spec.name] = FmuUnit(spec.name, setup.infos[spec.name], spec.start, stop_time=float(scn.stop_time))
+            units[spec.name] = FmuUnit(spec.name, setup.infos[spec.name], spec.start, stop_time=float(scn.stop_time),
+                                       inputs=initial_inputs(plan, spec.name))
         master = Master(units, plan)
         stats = master.run([recorder], progress=progress)
     except BaseException as exc:
@@ -176,6 +177,12 @@ def run_scenario(scenario: Scenario | Path | str, out_dir: Path | str | None = N
                 us_per_fmu_step=1e6 * stats.wall_time / max(1, sum(stats.steps.values())))
     write_json(out / RUN, meta)
     return RunResult(out_dir=out, metrics=values, stats=stats, setup=setup)
+
+
+def initial_inputs(plan, unit: str) -> tuple[tuple[str, object], ...]:
+    """The external signals into ``unit`` at t = 0: set in initialization mode, as FMI does with inputs,
+    so that the outputs after initialization (the row stamped 0) already see them."""
+    return tuple((d.dst_var, d.fn(0.0)) for d in plan.drives if d.dst_unit == unit)
 
 
 def _one_line(exc: BaseException) -> str:

@@ -106,7 +106,7 @@ def test_types_events_and_start_values_through_fmus(tmp_path, clock_fmu, echo_fm
     r = load_result(run_scenario(path, tmp_path / "out").out_dir)
     assert list(r["echo.k_out"]) == [0, 1, 2, 3, 4, 5, 6]
     assert list(r["echo.b_out"]) == [0, 0, 0, 0, 1, 1, 1]
-    assert list(r["echo.s_out"]) == ["", "hello", "hello", "hello", "hello", "hello", "hello"]
+    assert list(r["echo.s_out"]) == ["hello"] * 7  # the start value is in effect after initialization
     # u(t) = 1000 t sampled at the echo's step starts; gain 2 until the event at 4 ms, then -1
     assert r["echo.y"] == pytest.approx([0, 0, 2, 4, 6, -4, -5], abs=1e-12)
 
@@ -119,3 +119,25 @@ def test_recording_every_third_tick_of_a_fast_unit(tmp_path, clock_fmu, echo_fmu
     assert list(r["clock.n"]) == [0, 3, 6, 9, 12, 15]
     # echo at tick 3j reads clock.t_end after the clock's step at that tick: t + 1/3 ms
     assert r["echo.y"][1:] == pytest.approx([(j + 1 / 3) * 1e-3 for j in range(5)], abs=1e-15)
+
+
+def test_external_inputs_are_set_in_initialization_mode(tmp_path, clock_fmu, echo_fmu):
+    """The row at t = 0 holds the outputs after initialization, which already see the external
+    signals' values at t = 0 (set in initialization mode, as FMI does with inputs); connections are
+    first exchanged at tick 0, so echo.k_out, fed by the clock, is still its start value there."""
+    path = write_scenario(tmp_path / "t0.yaml", f"""
+        name: t0
+        stop_time: 0.004
+        master: {{order: [clock, echo]}}
+        fmus:
+          clock: {{fmu: {clock_fmu}, step: 1 ms}}
+          echo: {{fmu: {echo_fmu}, step: 1 ms, start: {{gain: 2.0, k_in: 7}}}}
+        connections:
+          echo.k_in: clock.n
+        inputs:
+          echo.u: {{kind: step, at: 0, before: -1.0, after: 5.0}}
+        record: {{interval: 1 ms, variables: [echo.y, echo.k_out]}}
+        """)
+    r = load_result(run_scenario(path, tmp_path / "out").out_dir)
+    assert list(r["echo.y"]) == [10.0] * 5
+    assert list(r["echo.k_out"]) == [7, 1, 2, 3, 4]

@@ -1,7 +1,8 @@
 """Probe FMU: echoes its inputs of each FMI type, and fails on request.
 
 After ``do_step(t, h)`` the outputs equal the inputs set before that step
-(sample at the start, hold over the step).  ``fail_at >= 0`` makes the first
+(sample at the start, hold over the step); after initialization they equal the
+inputs set until then (start values and values set in initialization mode).  ``fail_at >= 0`` makes the first
 step with ``t >= fail_at`` fail the way ``fail_mode`` says:
 1 output ``y = NaN``; 2 return Discard; 3 raise (pythonfmu returns Fatal).
 """
@@ -41,16 +42,22 @@ class ProbeEcho(Fmi2Slave):
         self.register_variable(Real("fail_at", variability=Fmi2Variability.fixed, description="fail time [s]", **par))
         self.register_variable(Integer("fail_mode", variability=Fmi2Variability.fixed, description="1 nan, 2 discard, 3 raise", **par))
 
+    def exit_initialization_mode(self):
+        self._echo()
+
+    def _echo(self):
+        self.y = self.gain * self.u
+        self.k_out = self.k_in
+        self.b_out = self.b_in
+        self.s_out = self.s_in
+
     def do_step(self, current_time, step_size):
         if 0 <= self.fail_at <= current_time + 1e-12:
             if self.fail_mode == 2:
                 return False
             if self.fail_mode == 3:
                 raise RuntimeError("probe failure requested")
-        self.y = self.gain * self.u
+        self._echo()
         if 0 <= self.fail_at <= current_time + 1e-12 and self.fail_mode == 1:
             self.y = math.nan
-        self.k_out = self.k_in
-        self.b_out = self.b_in
-        self.s_out = self.s_in
         return True
