@@ -11,9 +11,10 @@ import argparse
 import importlib
 import pkgutil
 import sys
+import warnings
 
 from lpmsm.orchestrator import commands, plugins
-from lpmsm.orchestrator.errors import CosimError
+from lpmsm.orchestrator.errors import CosimError, CosimWarning
 
 __all__ = ["main", "build_parser"]
 
@@ -32,6 +33,17 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+def _show_warning(message, category, filename, lineno, file=None, line=None) -> None:
+    """Engine warnings as one line each, ``lpmsm: warning: ...``; others as Python shows them."""
+    if issubclass(category, CosimWarning):
+        print(f"lpmsm: warning: {message}", file=sys.stderr)
+    else:
+        _python_show_warning(message, category, filename, lineno, file, line)
+
+
+_python_show_warning = warnings.showwarning
+
+
 def main(argv: list[str] | None = None) -> int:
     """Run the CLI; return the process exit code."""
     parser = build_parser()
@@ -40,7 +52,10 @@ def main(argv: list[str] | None = None) -> int:
         parser.print_help()
         return 2
     try:
-        return int(args.execute(args) or 0)
+        with warnings.catch_warnings():
+            warnings.simplefilter("always", CosimWarning)
+            warnings.showwarning = _show_warning
+            return int(args.execute(args) or 0)
     except CosimError as exc:
         print(f"lpmsm: error: {exc}", file=sys.stderr)
         return 1

@@ -5,7 +5,7 @@ simulation time, status) and what was expected.
 """
 from __future__ import annotations
 
-__all__ = ["CosimError", "ScenarioError", "FmuError", "TimingError", "suggest"]
+__all__ = ["CosimError", "ScenarioError", "FmuError", "TimingError", "CosimWarning", "suggest"]
 
 
 class CosimError(Exception):
@@ -38,6 +38,10 @@ class FmuError(CosimError, RuntimeError):
         self.function = function
         self.status = status
         self.time = time
+
+
+class CosimWarning(UserWarning):
+    """Something a run will leave out or do differently from what the scenario may suggest (one line)."""
 
 
 def suggest(word: str, candidates, *, n: int = 3) -> str:

@@ -37,8 +37,10 @@ __all__ = ["VariableInfo", "FmuInfo", "describe", "FmuUnit", "KINDS", "STATUS"]
 STATUS = ("OK", "Warning", "Discard", "Error", "Fatal", "Pending")
 KINDS = ("real", "integer", "boolean", "string")
 
-_KIND_OF_TYPE = {"Real": "real", "Float64": "real", "Integer": "integer", "Enumeration": "integer", "Int32": "integer",
-                 "Boolean": "boolean", "String": "string"}
+_KIND_OF_TYPE = {"Real": "real", "Float64": "real", "Float32": "real",
+                 "Integer": "integer", "Enumeration": "integer", "Int8": "integer", "UInt8": "integer",
+                 "Int16": "integer", "UInt16": "integer", "Int32": "integer", "UInt32": "integer",
+                 "Int64": "integer", "UInt64": "integer", "Boolean": "boolean", "String": "string"}
 
 
 @dataclass(frozen=True, slots=True, kw_only=True)
@@ -60,6 +62,11 @@ class VariableInfo:
     unit: str | None
     description: str
     depends_on: tuple[str, ...] | None = None
+    array: bool = False
+
+    def type_text(self) -> str:
+        """The declared type as a message shows it (``Float64``, ``Float64 array``)."""
+        return f"{self.type} array" if self.array else self.type
 
 
 @dataclass(frozen=True, slots=True, kw_only=True)
@@ -150,7 +157,8 @@ def describe(path: Path | str, *, name: str = "") -> FmuInfo:
         variables[v.name] = VariableInfo(name=v.name, vr=v.valueReference, type=v.type, kind=kind,
                                          causality=v.causality or "local", variability=v.variability or "continuous",
                                          start=v.start, unit=unit or None, description=v.description or "",
-                                         depends_on=deps.get(v.name) if v.causality == "output" else None)
+                                         depends_on=deps.get(v.name) if v.causality == "output" else None,
+                                         array=bool(v.dimensions))
     cs = md.coSimulation
     return FmuInfo(path=path.resolve(), fmi_version=md.fmiVersion, model_name=md.modelName or "",
                    guid=md.guid or "", model_identifier=cs.modelIdentifier, generation_tool=md.generationTool or "",
@@ -162,10 +170,18 @@ def describe(path: Path | str, *, name: str = "") -> FmuInfo:
 
 # ----------------------------------------------------------------------------- the adapter
 
-_CTYPE2 = {"real": ctypes.c_double, "integer": ctypes.c_int, "boolean": ctypes.c_int, "string": ctypes.c_char_p}
-_CTYPE3 = {"real": ctypes.c_double, "integer": ctypes.c_int32, "boolean": ctypes.c_bool, "string": ctypes.c_char_p}
-_FN2 = {"real": "Real", "integer": "Integer", "boolean": "Boolean", "string": "String"}
-_FN3 = {"real": "Float64", "integer": "Int32", "boolean": "Boolean", "string": "String"}
+#: Model-description type -> (suffix of the fmi2Get/fmi2Set functions, C type of a value).
+_ACCESS2 = {"Real": ("Real", ctypes.c_double), "Integer": ("Integer", ctypes.c_int),
+            "Enumeration": ("Integer", ctypes.c_int), "Boolean": ("Boolean", ctypes.c_int),
+            "String": ("String", ctypes.c_char_p)}
+#: The same for FMI 3.0, where an Enumeration is exchanged with the Int64 functions (FMI 3.0, 2.4.7.4).
+_ACCESS3 = {"Float64": ("Float64", ctypes.c_double), "Float32": ("Float32", ctypes.c_float),
+            "Int8": ("Int8", ctypes.c_int8), "UInt8": ("UInt8", ctypes.c_uint8),
+            "Int16": ("Int16", ctypes.c_int16), "UInt16": ("UInt16", ctypes.c_uint16),
+            "Int32": ("Int32", ctypes.c_int32), "UInt32": ("UInt32", ctypes.c_uint32),
+            "Int64": ("Int64", ctypes.c_int64), "UInt64": ("UInt64", ctypes.c_uint64),
+            "Enumeration": ("Int64", ctypes.c_int64), "Boolean": ("Boolean", ctypes.c_bool),
+            "String": ("String", ctypes.c_char_p)}
 
 
 # FMI 2.0 log messages. fmpy's C proxy (fmpy.logging.addLoggerProxy) formats the variadic
@@ -358,20 +374,23 @@ class FmuUnit:
         _MESSAGES.pop(self._env, None)
 
     # --------------------------------------------------------------- Unit protocol
+    def _access(self, var: str, direction: str) -> tuple[str, str, Any]:
+        """(kind, FMI function name, C type of a value) for getting or setting ``var``."""
+        info = self.info.variables[var]
+        suffix, ctype = (_ACCESS2 if self.version == 2 else _ACCESS3)[info.type]
+        return info.kind, f"fmi{self.version}{direction}{suffix}", ctype
+
     def _groups(self, names: Sequence[str], direction: str) -> list[_Group]:
-        by_kind: dict[str, tuple[list[str], list[int]]] = {}
+        by_access: dict[tuple, tuple[list[str], list[int]]] = {}
         for pos, var in enumerate(names):
-            kind = self.info.variables[var].kind
-            by_kind.setdefault(kind, ([], []))
-            by_kind[kind][0].append(var)
-            by_kind[kind][1].append(pos)
+            group_vars, group_positions = by_access.setdefault(self._access(var, direction), ([], []))
+            group_vars.append(var)
+            group_positions.append(pos)
         groups = []
-        for kind, (vars_, positions) in by_kind.items():
+        for (kind, fname, ctype), (vars_, positions) in by_access.items():
             n = len(vars_)
-            ctype = (_CTYPE2 if self.version == 2 else _CTYPE3)[kind]
             vrs = (ctypes.c_uint * n)(*(self.info.variables[v].vr for v in vars_))
             values = (ctype * n)()
-            fname = f"fmi{self.version}{direction}{(_FN2 if self.version == 2 else _FN3)[kind]}"
             fn = self._f[fname]
             call = partial(fn, self._c, vrs, n, values) if self.version == 2 else partial(fn, self._c, vrs, n, values, n)
             groups.append(_Group(kind, vars_, positions, values, call, fname))
@@ -487,12 +506,9 @@ class FmuUnit:
 
     def set_value(self, var: str, value: Any, t: float) -> None:
         """Set one variable (start value or event); typed by the model description."""
-        info = self.info.variables[var]
-        kind = info.kind
-        ctype = (_CTYPE2 if self.version == 2 else _CTYPE3)[kind]
-        vrs = (ctypes.c_uint * 1)(info.vr)
+        kind, fname, ctype = self._access(var, "Set")
+        vrs = (ctypes.c_uint * 1)(self.info.variables[var].vr)
         vals = (ctype * 1)(_encode(kind, value))
-        fname = f"fmi{self.version}Set{(_FN2 if self.version == 2 else _FN3)[kind]}"
         fn = self._f[fname]
         st = fn(self._c, vrs, 1, vals) if self.version == 2 else fn(self._c, vrs, 1, vals, 1)
         if st > 1:

@@ -12,13 +12,14 @@ import datetime as _dt
 import importlib.metadata
 import platform
 import sys
+import warnings
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Callable, Iterable
 
 from lpmsm.orchestrator import metrics as _metrics
 from lpmsm.orchestrator import plugins
-from lpmsm.orchestrator.errors import CosimError, ScenarioError
+from lpmsm.orchestrator.errors import CosimError, CosimWarning, ScenarioError
 from lpmsm.orchestrator.fmu_unit import FmuInfo, FmuUnit, describe
 from lpmsm.orchestrator.master import Master, RunStats
 from lpmsm.orchestrator.results import METRICS, RUN, SCENARIO, SIGNALS, CsvRecorder, load_result, write_json, write_scenario
@@ -80,7 +81,10 @@ def prepare(scenario: Scenario | Path | str, *, overrides: Iterable[str] = (),
             problems.append(f"{scenario.source}: fmus.{spec.name}.fmu: {exc}")
     if problems:
         raise ScenarioError("\n".join(problems), problems=problems)
-    return wire(scenario, infos)
+    setup = wire(scenario, infos)
+    for text in setup.warnings:
+        warnings.warn(text, CosimWarning, stacklevel=2)
+    return setup
 
 
 def _fmu_meta(setup: Setup) -> dict:
@@ -140,7 +144,7 @@ def run_scenario(scenario: Scenario | Path | str, out_dir: Path | str | None = N
         "algorithm": plan.algorithm, "order": [n for n, _ in plan.steps], "order_source": setup.order_source,
         "base_step": fmt_seconds(plan.base), "stop_time_s": float(scn.stop_time), "stop_ticks": plan.stop,
         "record_interval_s": float(plan.record_every * plan.base), "fmus": _fmu_meta(setup),
-        "units": setup.units,
+        "units": setup.units, "warnings": list(setup.warnings),
     }
     write_json(out / RUN, meta)
     units: dict[str, FmuUnit] = {}

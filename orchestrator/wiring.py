@@ -32,7 +32,8 @@ class Setup:
 
     ``order_source`` says where the Gauss-Seidel order came from (``explicit``,
     ``derived``) or ``jacobi``; ``units`` maps each recorded column to its SI unit
-    as the model description declares it (None if undeclared).
+    as the model description declares it (None if undeclared); ``warnings`` are
+    one-line messages about what the run will leave out, naming the file and key.
     """
 
     scenario: Scenario
@@ -40,7 +41,11 @@ class Setup:
     plan: Plan
     order_source: str
     units: dict[str, str | None]
+    warnings: tuple[str, ...] = ()
 
+
+#: The types the master exchanges, for messages.
+_EXCHANGED = "scalars: FMI 2 Real, Integer, Enumeration, Boolean, String; FMI 3 Float32/64, (U)Int8-64, Enumeration, Boolean, String"
 
 _PY_TYPE = {"real": "a number", "integer": "an integer", "boolean": "true or false", "string": "a string"}
 
@@ -68,8 +73,8 @@ def _var(infos: dict[str, FmuInfo], ref: VarRef, key: KeyPath, problems: Problem
                           f"{suggest(ref.var, pool) or suggest(ref.var, info.variables)}")
         return None
     if var.kind is None:
-        problems.add(key, f"{ref} has type {var.type}{' (array)' if var.type in ('Real', 'Float64') else ''}, "
-                          "which the master does not exchange (Real/Float64, Integer/Int32/Enumeration, Boolean, String)")
+        problems.add(key, f"{ref} has type {var.type_text()}, which the master does not exchange "
+                          f"({_EXCHANGED})")
         return None
     if causality is not None and var.causality not in causality:
         names = [v.name for v in info.variables.values() if v.causality in causality]
@@ -92,6 +97,7 @@ def wire(scenario: Scenario, infos: dict[str, FmuInfo]) -> Setup:
         With every problem found (a :class:`TimingError` if all are about timing).
     """
     problems = Problems()
+    origins = scenario.origins or Origins(files={(): scenario.source})
     seen: dict[Path, str] = {}
     for spec in scenario.fmus:
         info = infos[spec.name]
@@ -159,9 +165,15 @@ def wire(scenario: Scenario, infos: dict[str, FmuInfo]) -> Setup:
             problems.add(("events", e.label, "value"), f"type mismatch: {e.target} is {var.type}, expected "
                                                     f"{_PY_TYPE[var.kind]}, got {e.value!r}")
 
+    warnings = []
     if scenario.record.variables is None:
-        record = [VarRef(unit=s.name, var=o) for s in scenario.fmus for o in infos[s.name].outputs()
-                  if infos[s.name].variables[o].kind is not None]
+        outputs = [(s.name, infos[s.name].variables[o]) for s in scenario.fmus for o in infos[s.name].outputs()]
+        record = [VarRef(unit=unit, var=v.name) for unit, v in outputs if v.kind is not None]
+        left_out = [f"{unit}.{v.name} ({v.type_text()})" for unit, v in outputs if v.kind is None]
+        if left_out:
+            file, key = origins.locate(("record",))
+            warnings.append(f"{file}: {key}: outputs not recorded, since the master does not exchange their type "
+                            f"({_EXCHANGED}): {', '.join(left_out)}")
     else:
         record = [r for r in scenario.record.variables
                   if _var(infos, r, ("record", "variables"), problems) is not None]
@@ -190,7 +202,7 @@ def wire(scenario: Scenario, infos: dict[str, FmuInfo]) -> Setup:
                 order_source = "derived"
             except ScenarioError as exc:
                 problems.add(("master", "order"), str(exc))
-    problems.raise_if_any(scenario.origins or Origins(files={(): scenario.source}))
+    problems.raise_if_any(origins)
 
     base, stop, steps, delays, events, record_every = plan_args
     plan = Plan(base=base, stop=stop, steps=tuple((n, steps[n]) for n in order),
@@ -201,7 +213,8 @@ def wire(scenario: Scenario, infos: dict[str, FmuInfo]) -> Setup:
                 actions=tuple(Action(tick=events[e.label], unit=e.target.unit, var=e.target.var, value=e.value,
                                      label=e.label) for e in scenario.events),
                 record_every=record_every, record=tuple((r.unit, r.var) for r in record))
-    return Setup(scenario=scenario, infos=infos, plan=plan, order_source=order_source, units=units)
+    return Setup(scenario=scenario, infos=infos, plan=plan, order_source=order_source, units=units,
+                 warnings=tuple(warnings))
 
 
 def _timing(scenario: Scenario, infos: dict[str, FmuInfo], problems: Problems):

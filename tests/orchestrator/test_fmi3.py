@@ -3,7 +3,11 @@ from __future__ import annotations
 
 import pytest
 
-from lpmsm.orchestrator.errors import FmuError
+import json
+import warnings
+
+from lpmsm.orchestrator.cli import main
+from lpmsm.orchestrator.errors import CosimWarning, FmuError, ScenarioError
 from lpmsm.orchestrator.fmu_unit import describe
 from lpmsm.orchestrator.results import load_result
 from lpmsm.orchestrator.runner import run_scenario
@@ -17,8 +21,11 @@ def test_fmi3_description(c_fmi3_fmu):
     assert validate_fmu(str(c_fmi3_fmu)) == []
     info = describe(c_fmi3_fmu)
     assert info.fmi_version == "3.0" and info.guid == "{5f0b7e52-1c55-4f5e-9a83-0c3f3ad7f001}"
-    assert info.inputs() == ["u", "flag"] and info.outputs() == ["y", "n", "flag_out"]
+    assert info.inputs() == ["u", "flag", "mode", "u32"]
+    assert info.outputs() == ["y", "n", "flag_out", "mode_out", "y32", "big", "vec"]
     assert info.feedthrough("y") == () and info.variables["n"].kind == "integer"
+    assert [(info.variables[v].kind, info.variables[v].type_text()) for v in ("mode", "u32", "big", "vec")] == [
+        ("integer", "Enumeration"), ("real", "Float32"), ("integer", "Int64"), (None, "Float64 array")]
 
 
 def scenario(tmp_path, clock_fmu, c_fmi3_fmu, start="{k: 2.0}"):
@@ -53,3 +60,50 @@ def test_fmi3_terminate_request_is_an_error(tmp_path, clock_fmu, c_fmi3_fmu):
                                        r"FMU says: \[OK\] stop_at reached$"):
         run_scenario(path, tmp_path / "out")
     assert load_result(tmp_path / "out").metadata["status"] == "incomplete"
+
+
+def test_fmi3_enumeration_float32_and_int64_are_exchanged(tmp_path, clock_fmu, c_fmi3_fmu):
+    """Enumeration through the Int64 functions (FMI 3.0), Float32 and Int64 beyond the Int32 range."""
+    path = write_scenario(tmp_path / "types.yaml", f"""
+        stop_time: 0.004
+        master: {{order: [clock, gain]}}
+        fmus:
+          clock: {{fmu: {clock_fmu}, step: 1 ms}}
+          gain: {{fmu: {c_fmi3_fmu}, step: 1 ms, start: {{mode: 1}}}}
+        connections:
+          gain.u32: clock.t_end
+        events:
+          boost: {{at: 2 ms, set: gain.mode, value: 7}}
+        record: {{interval: 1 ms, variables: [gain.mode_out, gain.y32, gain.big]}}
+        """)
+    r = load_result(run_scenario(path, tmp_path / "out").out_dir)
+    assert list(r["gain.mode_out"]) == [0, 1, 1, 7, 7]
+    assert list(r["gain.big"]) == [0] + [2**40 + n for n in range(1, 5)]
+    # u32 = t_end of the clock's step in the same tick, rounded to Float32 by the FMU
+    import numpy as np
+
+    assert list(r["gain.y32"]) == [0.0] + [float(2 * np.float32(m * 1e-3)) for m in range(1, 5)]
+    with pytest.raises(ScenarioError, match=r"events\.bad\.set: gain\.vec has type Float64 array, which the master "
+                                            r"does not exchange"):
+        run_scenario(write_scenario(tmp_path / "bad.yaml", path.read_text().replace(
+            "boost: {at: 2 ms, set: gain.mode, value: 7}", "bad: {at: 2 ms, set: gain.vec, value: 7}")), tmp_path / "b")
+
+
+def test_default_record_warns_about_what_it_cannot_record(tmp_path, c_fmi3_fmu, capsys):
+    path = write_scenario(tmp_path / "all.yaml", f"""
+        stop_time: 0.002
+        fmus:
+          gain: {{fmu: {c_fmi3_fmu}, step: 1 ms}}
+        """)
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        run = run_scenario(path, tmp_path / "out")
+    text = (f"{path}: record: outputs not recorded, since the master does not exchange their type (scalars: FMI 2 "
+            "Real, Integer, Enumeration, Boolean, String; FMI 3 Float32/64, (U)Int8-64, Enumeration, Boolean, String): "
+            "gain.vec (Float64 array)")
+    assert [(w.category, str(w.message)) for w in caught] == [(CosimWarning, text)]
+    assert load_result(run.out_dir).signals.keys() == {"gain.y", "gain.n", "gain.flag_out", "gain.mode_out", "gain.y32",
+                                                      "gain.big"}
+    assert json.loads((tmp_path / "out" / "run.json").read_text())["warnings"] == [text]
+    assert main(["check", str(path)]) == 0
+    assert capsys.readouterr().err == f"lpmsm: warning: {text}\n"

@@ -1,5 +1,7 @@
 /* A minimal FMI 3.0 co-simulation FMU in C: y = k * u sampled at the start of each step
- * and held over it, n = number of steps (Int32), flag = Boolean input echoed to flag_out.
+ * and held over it, n = number of steps (Int32), flag = Boolean input echoed to flag_out,
+ * mode (Enumeration, exchanged as Int64) echoed to mode_out, y32 = 2 u32 (Float32),
+ * big = 2^40 + n (Int64), and vec = (0, 0, n), an array output the master does not exchange.
  * Test hook: from t >= stop_at >= 0 doStep sets terminateSimulation.
  * Only the functions a co-simulation master calls are written here; the rest of the
  * FMI 3.0 API (which fmpy loads) is in c_gain3_unused.c. */
@@ -13,6 +15,8 @@ typedef struct {
     fmi3Float64 r[N_REAL];
     fmi3Int32 n;
     fmi3Boolean flag, flag_out;
+    fmi3Int64 mode, mode_out, big;
+    fmi3Float32 u32, y32;
     fmi3InstanceEnvironment env;
     fmi3LogMessageCallback log;
 } Gain;
@@ -52,6 +56,32 @@ fmi3Status fmi3GetInt32(fmi3Instance c, const fmi3ValueReference vr[], size_t n,
 fmi3Status fmi3SetInt32(fmi3Instance c, const fmi3ValueReference vr[], size_t n, const fmi3Int32 v[], size_t nv) {
     return n ? fmi3Error : fmi3OK;
 }
+fmi3Status fmi3GetInt64(fmi3Instance c, const fmi3ValueReference vr[], size_t n, fmi3Int64 v[], size_t nv) {
+    Gain *g = c;
+    for (size_t k = 0; k < n; k++) {
+        if (vr[k] == 30) v[k] = g->mode; else if (vr[k] == 31) v[k] = g->mode_out;
+        else if (vr[k] == 42) v[k] = g->big; else return fmi3Error;
+    }
+    return fmi3OK;
+}
+fmi3Status fmi3SetInt64(fmi3Instance c, const fmi3ValueReference vr[], size_t n, const fmi3Int64 v[], size_t nv) {
+    for (size_t k = 0; k < n; k++) {
+        if (vr[k] != 30 || (v[k] != 0 && v[k] != 1 && v[k] != 7)) return fmi3Error;
+        ((Gain *)c)->mode = v[k];
+    }
+    return fmi3OK;
+}
+fmi3Status fmi3GetFloat32(fmi3Instance c, const fmi3ValueReference vr[], size_t n, fmi3Float32 v[], size_t nv) {
+    Gain *g = c;
+    for (size_t k = 0; k < n; k++) {
+        if (vr[k] == 40) v[k] = g->u32; else if (vr[k] == 41) v[k] = g->y32; else return fmi3Error;
+    }
+    return fmi3OK;
+}
+fmi3Status fmi3SetFloat32(fmi3Instance c, const fmi3ValueReference vr[], size_t n, const fmi3Float32 v[], size_t nv) {
+    for (size_t k = 0; k < n; k++) { if (vr[k] != 40) return fmi3Error; ((Gain *)c)->u32 = v[k]; }
+    return fmi3OK;
+}
 fmi3Status fmi3GetBoolean(fmi3Instance c, const fmi3ValueReference vr[], size_t n, fmi3Boolean v[], size_t nv) {
     Gain *g = c;
     for (size_t k = 0; k < n; k++) {
@@ -76,7 +106,10 @@ fmi3Status fmi3DoStep(fmi3Instance c, fmi3Float64 t, fmi3Float64 h, fmi3Boolean 
     }
     g->r[R_Y] = g->r[R_K] * g->r[R_U];
     g->flag_out = g->flag;
+    g->mode_out = g->mode;
+    g->y32 = 2.0f * g->u32;
     g->n += 1;
+    g->big = ((fmi3Int64)1 << 40) + g->n;
     g->r[R_TIME] = t + h;
     return fmi3OK;
 }

@@ -20,9 +20,7 @@ int fmi3GetContinuousStates(void) { return 3; }
 int fmi3GetDirectionalDerivative(void) { return 3; }
 int fmi3GetEventIndicators(void) { return 3; }
 int fmi3GetFMUState(void) { return 3; }
-int fmi3GetFloat32(void) { return 3; }
 int fmi3GetInt16(void) { return 3; }
-int fmi3GetInt64(void) { return 3; }
 int fmi3GetInt8(void) { return 3; }
 int fmi3GetIntervalDecimal(void) { return 3; }
 int fmi3GetIntervalFraction(void) { return 3; }
@@ -47,9 +45,7 @@ int fmi3SetBinary(void) { return 3; }
 int fmi3SetClock(void) { return 3; }
 int fmi3SetContinuousStates(void) { return 3; }
 int fmi3SetFMUState(void) { return 3; }
-int fmi3SetFloat32(void) { return 3; }
 int fmi3SetInt16(void) { return 3; }
-int fmi3SetInt64(void) { return 3; }
 int fmi3SetInt8(void) { return 3; }
 int fmi3SetIntervalDecimal(void) { return 3; }
 int fmi3SetIntervalFraction(void) { return 3; }
