@@ -13,6 +13,11 @@
 # (FMI: "depends on all inputs"), so a derived order would report an algebraic loop:
 # the order is explicit.
 #
+# The plant runs its 30 kHz current loop inside each 1 ms communication step (30 sub-steps):
+# its outputs at 1 ms are byte-identical to those of 1/30000 s communication steps
+# (tests/system/test_shipped_rates.py), at a thirtieth of the FMI calls.
+# fig3a-current-30kHz.yaml steps it at 1/30000 s to record the current inside the sample.
+#
 # As the base: nominal mass, 2DOF controller only (w = 0, identifier off), no command.
 name: base-closed-loop
 description: closed loop at nominal mass, 2DOF controller only, no command
@@ -23,7 +28,7 @@ master:
 fmus:
   plant:
     fmu: plant
-    step: 1/30000
+    step: 1 ms
   controller:
     fmu: controller
     step: 1 ms

@@ -83,7 +83,7 @@ def test_commands_from_an_empty_directory(installed, tmp_path):
     bin_dir, _, env = installed
     work = _empty_dir(tmp_path, "work")
     listed = _run([bin_dir / "lpmsm", "scenarios"], cwd=work, env=env).stdout.splitlines()
-    assert len(listed) == 27 and any(line.startswith("fig7d-proposed ") for line in listed)
+    assert len(listed) == 28 and any(line.startswith("fig7d-proposed ") for line in listed)
     checked = _run([bin_dir / "lpmsm", "check", "fig3a-deadtime-2ms"], cwd=work, env=env).stdout
     assert "fig3a-deadtime-2ms.yaml: ok (fig3a-deadtime-2ms)" in checked
     design = json.loads(_run([bin_dir / "lpmsm", "design", "--json"], cwd=work, env=env).stdout)
