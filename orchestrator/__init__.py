@@ -23,6 +23,7 @@ _API = {
     "Plugin": "plugins", "default_fmu_dir": "plugins",
     "scenario_names": "plugins", "find_scenario": "plugins", "provide_fmu": "plugins",
     "CosimError": "errors", "ScenarioError": "errors", "FmuError": "errors", "TimingError": "errors",
+    "Interrupted": "errors",
 }
 
 __all__ = sorted(_API)

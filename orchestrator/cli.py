@@ -9,13 +9,18 @@ from __future__ import annotations
 
 import argparse
 import importlib
+import os
 import pkgutil
 import sys
 
 from lpmsm.orchestrator import commands, plugins
-from lpmsm.orchestrator.errors import CosimError
+from lpmsm.orchestrator.errors import CosimError, Interrupted
 
-__all__ = ["main", "build_parser"]
+__all__ = ["main", "build_parser", "BROKEN_PIPE"]
+
+#: Exit code when stdout was closed by its reader: 128 + SIGPIPE, what a program killed by
+#: SIGPIPE reports in a shell, so that ``set -o pipefail`` still sees the cut output.
+BROKEN_PIPE = 141
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -44,9 +49,23 @@ def main(argv: list[str] | None = None) -> int:
     except CosimError as exc:
         print(f"lpmsm: error: {exc}", file=sys.stderr)
         return 1
+    except Interrupted as exc:  # SIGINT or SIGTERM during a run: not an error
+        print(f"lpmsm: {exc}", file=sys.stderr)
+        return exc.exit_code
     except KeyboardInterrupt:
         print("lpmsm: interrupted", file=sys.stderr)
         return 130
+    except BrokenPipeError:  # stdout closed early (``lpmsm run ... | head -1``): end quietly
+        _silence_stdout()
+        return BROKEN_PIPE
+
+
+def _silence_stdout() -> None:
+    """Point stdout at /dev/null, so that the interpreter's final flush does not fail again
+    (the Python documentation's recipe for SIGPIPE, ``signal`` module)."""
+    devnull = os.open(os.devnull, os.O_WRONLY)
+    os.dup2(devnull, sys.stdout.fileno())
+    os.close(devnull)
 
 
 if __name__ == "__main__":  # pragma: no cover

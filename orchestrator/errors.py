@@ -5,7 +5,7 @@ simulation time, status) and what was expected.
 """
 from __future__ import annotations
 
-__all__ = ["CosimError", "ScenarioError", "FmuError", "TimingError", "suggest"]
+__all__ = ["CosimError", "ScenarioError", "FmuError", "TimingError", "Interrupted", "TerminationRequest", "suggest"]
 
 
 class CosimError(Exception):
@@ -37,6 +37,43 @@ class FmuError(CosimError, RuntimeError):
         self.unit = unit
         self.function = function
         self.status = status
+        self.time = time
+
+
+class Interrupted(KeyboardInterrupt):
+    """The run was stopped by a signal (SIGINT, SIGTERM), between two steps: not an error.
+
+    A subclass of :class:`KeyboardInterrupt`, so that ``except Exception`` does not swallow
+    it.  Carries ``signum`` (the signal's number), ``time`` (the simulation time reached,
+    in seconds; 0.0 when it came during start-up) and ``exit_code`` (128 + ``signum``,
+    the shell's convention: 130 for SIGINT, 143 for SIGTERM).
+    """
+
+    def __init__(self, signum: int, time: float, *, during: str = "") -> None:
+        import signal
+
+        try:
+            name = signal.Signals(signum).name
+        except ValueError:
+            name = f"signal {signum}"
+        where = f", during {during}" if during else ""
+        super().__init__(f"interrupted at t = {time!r} s ({name}{where})")
+        self.signum = signum
+        self.time = time
+        self.exit_code = 128 + signum
+
+
+class TerminationRequest(Exception):
+    """A unit asks to end the simulation (FMI ``fmi2Terminated`` / ``terminateSimulation``).
+
+    Raised by a unit's ``step`` and caught by the master, which ends the run normally at
+    ``time`` (seconds, the start of the step in which the unit asked).  The message reads
+    ``terminated by FMU 'name' at t = ... s`` plus the FMU's last log message.
+    """
+
+    def __init__(self, message: str, *, unit: str, time: float) -> None:
+        super().__init__(message)
+        self.unit = unit
         self.time = time
 
 

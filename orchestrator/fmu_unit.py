@@ -13,7 +13,9 @@ function pointers (``fmu._functions["fmi2SetReal"]``, bound with
 :func:`functools.partial`), so a step is three ctypes calls for an all-Real unit.
 Return codes are compared with ``> Warning`` inline; every status above Warning,
 from any call, becomes an :class:`~lpmsm.orchestrator.errors.FmuError` in one place,
-:meth:`FmuUnit._fail`, carrying unit, function, status and time.  A non-finite
+:meth:`FmuUnit._fail`, carrying unit, function, status and time (except an FMU's request
+to end the simulation, a :class:`~lpmsm.orchestrator.errors.TerminationRequest` that the
+master turns into a normal end).  A non-finite
 Real output is found with one ``sum`` per step and reported by variable.
 """
 from __future__ import annotations
@@ -30,7 +32,7 @@ from functools import partial
 from pathlib import Path
 from typing import Any, Sequence
 
-from lpmsm.orchestrator.errors import FmuError, ScenarioError
+from lpmsm.orchestrator.errors import FmuError, ScenarioError, TerminationRequest
 
 __all__ = ["VariableInfo", "FmuInfo", "describe", "FmuUnit", "KINDS", "STATUS"]
 
@@ -324,7 +326,14 @@ class FmuUnit:
             self._fail(exc.function, exc.status, t)
 
     def _fail(self, function: str, status: int, t: float, variables: Sequence[str] = ()) -> None:
-        """Raise the :class:`FmuError` for FMI ``function`` returning ``status`` at time ``t``."""
+        """Raise the :class:`FmuError` for FMI ``function`` returning ``status`` at time ``t``.
+
+        An ``fmi2DoStep`` returning Discard after which ``fmi2GetBooleanStatus(fmi2Terminated)``
+        says true is the FMU asking to end the simulation (:meth:`_asks_to_terminate`):
+        :class:`TerminationRequest` instead.
+        """
+        if status == 2 and function == "fmi2DoStep" and self._asks_to_terminate():
+            self._terminated(t)
         label = STATUS[status] if 0 <= status < len(STATUS) else f"illegal status {status}"
         if status >= 4 or status < 0:
             self._dead = True
@@ -332,6 +341,27 @@ class FmuUnit:
         last = f"; FMU says: {self.messages[-1]}" if self.messages else ""
         raise FmuError(f"FMU {self.name!r}: {function}{what} returned {label} at t = {t!r} s{last}",
                        unit=self.name, function=function, status=label, time=t)
+
+    def _asks_to_terminate(self) -> bool:
+        """After a Discard from ``fmi2DoStep``: does the FMU ask to end the simulation?
+
+        Yes when ``fmi2GetBooleanStatus(fmi2Terminated)`` answers OK and true, unless the FMU's
+        last log message has status Discard or worse: pythonfmu answers true after every
+        ``do_step`` returning False, which is also how its FMUs refuse a step, with an error
+        logged to say why; such a step stays an error.
+        """
+        if self.messages and self.messages[-1].startswith(("[Discard]", "[Error]", "[Fatal]")):
+            return False
+        value = ctypes.c_int(0)
+        try:
+            st = self._f["fmi2GetBooleanStatus"](self._c, 3, ctypes.byref(value))  # 3 = fmi2Terminated
+        except Exception:  # noqa: BLE001 - an FMU without the function: a plain Discard
+            return False
+        return st == 0 and bool(value.value)
+
+    def _terminated(self, t: float) -> None:
+        last = f"; FMU says: {self.messages[-1]}" if self.messages else ""
+        raise TerminationRequest(f"terminated by FMU {self.name!r} at t = {t!r} s{last}", unit=self.name, time=t)
 
     def close(self) -> None:
         """Terminate and free the instance (skipped after Fatal), remove the extracted files."""
@@ -441,16 +471,11 @@ class FmuUnit:
 
         def do_step3(t: float, h: float, no_prior: int) -> int:
             st = fn(c, t, h, True, *refs)
-            if st <= 1 and self._terminate.value:
-                self._fail_terminate(t)
+            if st <= 2 and self._terminate.value:  # terminateSimulation, with OK, Warning or Discard
+                self._terminated(t)
             return st
 
         return do_step3
-
-    def _fail_terminate(self, t: float) -> None:
-        last = f"; FMU says: {self.messages[-1]}" if self.messages else ""
-        raise FmuError(f"FMU {self.name!r}: fmi3DoStep asked to terminate the simulation at t = {t!r} s{last}",
-                       unit=self.name, function="fmi3DoStep", status="terminateSimulation", time=t)
 
     def step(self, t: float, h: float, inputs: Sequence[Any]) -> list[Any]:  # replaced in bind()
         raise RuntimeError("bind() first")

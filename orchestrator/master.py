@@ -30,6 +30,13 @@ Delay
     start it delivers the source's output after initialization.
 Gain and offset
     ``dst = gain * src + offset``.
+Ending early
+    before tick :math:`k` (before its events) the master looks at the ``interrupt``
+    list given to :meth:`Master.run`; if a signal number is there it raises
+    :class:`~lpmsm.orchestrator.errors.Interrupted` at :math:`t_k`.  A unit whose step
+    at tick :math:`k` raises :class:`~lpmsm.orchestrator.errors.TerminationRequest`
+    ends the run normally at :math:`t_k`: the rest of tick :math:`k` is not done and
+    no row stamped :math:`t_{k+1}` is read.
 """
 from __future__ import annotations
 
@@ -41,7 +48,7 @@ from dataclasses import dataclass, field
 from fractions import Fraction
 from typing import Any, Callable, Mapping, Protocol, Sequence
 
-from lpmsm.orchestrator.errors import TimingError
+from lpmsm.orchestrator.errors import Interrupted, TerminationRequest, TimingError
 from lpmsm.orchestrator.timebase import MAX_HYPERPERIOD, tick_time
 
 __all__ = ["Unit", "Observer", "Link", "Drive", "Action", "Plan", "Master", "RunStats"]
@@ -142,12 +149,17 @@ class Plan:
 
 @dataclass(slots=True, kw_only=True)
 class RunStats:
-    """What a run did: steps per unit, ticks done, wall time in seconds."""
+    """What a run did: steps per unit, ticks done, wall time in seconds.
+
+    ``terminated`` is the message of the :class:`~lpmsm.orchestrator.errors.TerminationRequest`
+    that ended the run before its stop time, or ``None``.
+    """
 
     steps: dict[str, int] = field(default_factory=dict)
     ticks_done: int = 0
     rows: int = 0
     wall_time: float = 0.0
+    terminated: str | None = None
 
 
 class _Slot:
@@ -285,11 +297,16 @@ class Master:
 
     # ------------------------------------------------------------------ run
     def run(self, observers: Sequence[Observer] = (), progress: Callable[[float], None] | None = None,
-            progress_every: float = 1.0) -> RunStats:
+            progress_every: float = 1.0, interrupt: Sequence[int] = ()) -> RunStats:
         """Run from tick 0 to ``plan.stop``; return the statistics.
 
         ``progress(fraction)`` is called about every ``progress_every`` seconds of wall time.
-        Errors from units propagate; ``self.stats`` and ``self.time`` tell how far the run got.
+        ``interrupt`` is looked at before every tick: once it holds a signal number (appended
+        by a handler, :func:`lpmsm.orchestrator.interrupts.deferred_signals`), the run raises
+        :class:`~lpmsm.orchestrator.errors.Interrupted` at that tick's time.  A unit's
+        :class:`~lpmsm.orchestrator.errors.TerminationRequest` ends the run early and
+        normally (``stats.terminated``).  Errors from units propagate; ``self.stats`` and
+        ``self.time`` tell how far the run got.
         """
         plan = self.plan
         sig = self.sig
@@ -317,6 +334,8 @@ class Master:
                         break
                     t = (k * num) / den
                     self.time = t
+                    if interrupt:
+                        raise Interrupted(interrupt[0], t)
                     while k >= next_action:
                         act = actions[ia]
                         self.units[act.unit].set_value(act.var, act.value, (act.tick * num) / den)
@@ -351,6 +370,8 @@ class Master:
                             progress(stats.ticks_done / stop)
                             next_report = now + progress_every
             stats.ticks_done = stop
+        except TerminationRequest as request:
+            stats.terminated = str(request)
         finally:
             stats.wall_time = _time.perf_counter() - wall0
             stats.steps = {s.name: s.count for s in self.slots}

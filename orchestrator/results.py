@@ -7,13 +7,14 @@ Layout of ``DIR``:
     flushed as the run goes, so a failed or interrupted run keeps what it recorded.
     Floats are written with ``repr`` (exact round trip); booleans as 0/1.
 ``run.json``
-    metadata: status (``running`` while it runs, then ``complete`` or ``incomplete``
-    with the error), orchestrator version, FMU GUIDs and SHA-256 checksums, base
+    metadata: status (``running`` while it runs, then ``complete``, ``terminated`` (an
+    FMU ended the simulation) or ``interrupted`` (SIGINT, SIGTERM) with ``stop_reason``,
+    or ``incomplete`` with the error), orchestrator version, FMU GUIDs and SHA-256 checksums, base
     step, steps per FMU, wall time.
 ``scenario.yaml``
     the resolved scenario (after includes and ``--set`` overrides).
 ``metrics.json``
-    ``{label: {kind, signal, value, unit}}`` (complete runs only).
+    ``{label: {kind, signal, value, unit}}`` (complete and terminated runs).
 
 No binary format is written: numpy reads a 10^5-row CSV in well under a second,
 which is the size of the runs here.

@@ -18,8 +18,9 @@ from typing import Callable, Iterable
 
 from lpmsm.orchestrator import metrics as _metrics
 from lpmsm.orchestrator import plugins
-from lpmsm.orchestrator.errors import CosimError, ScenarioError
+from lpmsm.orchestrator.errors import CosimError, Interrupted, ScenarioError
 from lpmsm.orchestrator.fmu_unit import FmuInfo, FmuUnit, describe
+from lpmsm.orchestrator.interrupts import deferred_signals
 from lpmsm.orchestrator.master import Master, RunStats
 from lpmsm.orchestrator.results import METRICS, RUN, SCENARIO, SIGNALS, CsvRecorder, load_result, write_json, write_scenario
 from lpmsm.orchestrator.scenario import Scenario
@@ -95,6 +96,10 @@ def run_scenario(scenario: Scenario | Path | str, out_dir: Path | str | None = N
                  progress: Callable[[float], None] | None = None) -> RunResult:
     """Run a scenario and write its results directory.
 
+    SIGINT and SIGTERM are deferred while it runs (:func:`lpmsm.orchestrator.interrupts.deferred_signals`,
+    from the main thread): they end the run between two steps, or between the phases of
+    start-up, never inside an FMU call.
+
     Parameters
     ----------
     scenario : Scenario or path
@@ -108,6 +113,13 @@ def run_scenario(scenario: Scenario | Path | str, out_dir: Path | str | None = N
     progress : callable, optional
         Called with the fraction done about once a second.
 
+    Returns
+    -------
+    RunResult
+        Also when an FMU asked to end the simulation early: ``run.json`` then says
+        ``terminated`` with ``stop_reason`` ``terminated by FMU 'name' at t = ... s`` and the
+        metrics are computed on the rows recorded (``stats.terminated`` holds the reason).
+
     Raises
     ------
     ScenarioError
@@ -116,14 +128,28 @@ def run_scenario(scenario: Scenario | Path | str, out_dir: Path | str | None = N
     FmuError
         When an FMU fails; the results directory then holds the rows recorded so far and
         ``run.json`` says ``incomplete`` with the error.
+    Interrupted
+        On SIGINT or SIGTERM (a :class:`KeyboardInterrupt`); the results directory holds the
+        rows recorded so far and ``run.json`` says ``interrupted`` (``stop_reason``
+        ``interrupted at t = ... s (SIGINT)``).
     """
+    with deferred_signals() as pending:
+        return _run(scenario, out_dir, overrides, fmu_dir, progress, pending)
+
+
+def _run(scenario, out_dir, overrides, fmu_dir, progress, pending: list[int]) -> RunResult:
     try:
         setup = prepare(scenario, overrides=overrides, fmu_dir=fmu_dir)
     except CosimError as exc:
+        stopped = _startup_interrupt(pending)  # e.g. an FMU build child killed by the same Ctrl-C
         if out_dir is not None:  # say in the results directory why nothing ran
             Path(out_dir).mkdir(parents=True, exist_ok=True)
-            write_json(Path(out_dir) / RUN, {"status": "invalid", "error": str(exc).splitlines(),
+            write_json(Path(out_dir) / RUN, {"status": "invalid" if stopped is None else "interrupted",
+                                             "error": str(exc).splitlines() if stopped is None else None,
+                                             "stop_reason": None if stopped is None else str(stopped),
                                              "orchestrator_version": version()})
+        if stopped is not None:
+            raise stopped from None
         raise
     scn = setup.scenario
     out = Path(out_dir) if out_dir is not None else Path("results") / scn.name
@@ -134,7 +160,7 @@ def run_scenario(scenario: Scenario | Path | str, out_dir: Path | str | None = N
     plan = setup.plan
     meta = {
         "scenario": scn.name, "scenario_file": str(scn.source), "description": scn.description,
-        "status": "running", "error": None, "orchestrator_version": version(),
+        "status": "running", "error": None, "stop_reason": None, "orchestrator_version": version(),
         "python": platform.python_version(), "fmpy_version": _pkg("fmpy"),
         "started": _dt.datetime.now(_dt.timezone.utc).isoformat(timespec="seconds"),
         "algorithm": plan.algorithm, "order": [n for n, _ in plan.steps], "order_source": setup.order_source,
@@ -148,14 +174,22 @@ def run_scenario(scenario: Scenario | Path | str, out_dir: Path | str | None = N
     master = None
     try:
         for spec in scn.fmus:
+            _check(pending)
             units[spec.name] = FmuUnit(spec.name, setup.infos[spec.name], spec.start, stop_time=float(scn.stop_time))
+        _check(pending)
         master = Master(units, plan)
-        stats = master.run([recorder], progress=progress)
+        stats = master.run([recorder], progress=progress, interrupt=pending)
+        _check(pending, float(stats.ticks_done * plan.base))
     except BaseException as exc:
         recorder.close()
         stats = master.stats if master is not None else RunStats()
-        meta.update(status="incomplete", error=_one_line(exc), steps=stats.steps, rows=stats.rows,
-                    ticks_done=stats.ticks_done, sim_time_reached_s=float(stats.ticks_done * plan.base),
+        reached = float(stats.ticks_done * plan.base)
+        if isinstance(exc, KeyboardInterrupt):  # Interrupted, or raised by a progress callback
+            meta.update(status="interrupted", stop_reason=str(exc) if isinstance(exc, Interrupted) else
+                        f"interrupted at t = {reached!r} s")
+        else:
+            meta.update(status="incomplete", error=_one_line(exc))
+        meta.update(steps=stats.steps, rows=stats.rows, ticks_done=stats.ticks_done, sim_time_reached_s=reached,
                     wall_time_s=stats.wall_time)
         write_json(out / RUN, meta)
         raise
@@ -171,16 +205,26 @@ def run_scenario(scenario: Scenario | Path | str, out_dir: Path | str | None = N
                            "value": _metrics.compute(m, result.time, result[str(m.signal)]),
                            "unit": _metrics.metric_unit(m.kind, unit)}
     write_json(out / METRICS, values)
-    meta.update(status="complete", steps=stats.steps, rows=stats.rows, ticks_done=stats.ticks_done,
-                sim_time_reached_s=float(scn.stop_time), wall_time_s=stats.wall_time,
+    reached = float(stats.ticks_done * plan.base)
+    meta.update(status="complete" if stats.terminated is None else "terminated", stop_reason=stats.terminated,
+                steps=stats.steps, rows=stats.rows, ticks_done=stats.ticks_done, sim_time_reached_s=reached,
+                wall_time_s=stats.wall_time,
                 us_per_fmu_step=1e6 * stats.wall_time / max(1, sum(stats.steps.values())))
     write_json(out / RUN, meta)
     return RunResult(out_dir=out, metrics=values, stats=stats, setup=setup)
 
 
+def _startup_interrupt(pending: list[int]) -> Interrupted | None:
+    return Interrupted(pending[0], 0.0, during="start-up") if pending else None
+
+
+def _check(pending: list[int], t: float | None = None) -> None:
+    """Raise :class:`Interrupted` if a deferred signal came (``t`` None: during start-up)."""
+    if pending:
+        raise _startup_interrupt(pending) if t is None else Interrupted(pending[0], t)
+
+
 def _one_line(exc: BaseException) -> str:
-    if isinstance(exc, KeyboardInterrupt):
-        return "interrupted"
     text = str(exc).strip().splitlines()
     return f"{type(exc).__name__}: {text[0] if text else ''}"
 

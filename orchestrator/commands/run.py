@@ -56,6 +56,8 @@ def execute(args: argparse.Namespace) -> int:
     steps = sum(stats.steps.values())
     print(f"{run.setup.scenario.name}: {steps} FMU steps in {stats.wall_time:.3f} s "
           f"({1e6 * stats.wall_time / max(steps, 1):.1f} us/step); results in {run.out_dir}")
+    if stats.terminated:
+        print(stats.terminated)
     if run.metrics:
         print(format_metrics(run.metrics))
     return 0

@@ -16,6 +16,7 @@ HERE = Path(__file__).resolve().parent
 PROBES = HERE / "probes"
 C_PLANT = HERE / "c_plant"
 C_FMI3 = HERE / "c_fmi3"
+C_STAIR = HERE / "c_stair"
 REPO = HERE.parents[1]
 SCENARIOS = REPO / "scenarios"
 
@@ -58,12 +59,17 @@ def build_c_fmu(source_dir: Path, sources: list[str], identifier: str, out: Path
 
 def build_c_plant(out: Path) -> Path:
     """CMassDamper.fmu (FMI 2.0) from ``c_plant/``."""
-    return build_c_fmu(C_PLANT, ["c_mass_damper.c"], "CMassDamper", out)
+    return build_c_fmu(C_PLANT, ["c_mass_damper.c", "c_fmi2_unused.c"], "CMassDamper", out)
 
 
 def build_c_fmi3(out: Path) -> Path:
     """CGain3.fmu (FMI 3.0) from ``c_fmi3/``."""
     return build_c_fmu(C_FMI3, ["c_gain3.c", "c_gain3_unused.c"], "CGain3", out, fmi3=True)
+
+
+def build_c_stair(out: Path) -> Path:
+    """CStair.fmu (FMI 2.0) from ``c_stair/``: asks to terminate when its counter reaches ``limit``."""
+    return build_c_fmu(C_STAIR, ["c_stair.c", "../c_plant/c_fmi2_unused.c"], "CStair", out)
 
 
 @pytest.fixture(scope="session")
@@ -97,6 +103,14 @@ def c_fmi3_fmu(tmp_path_factory) -> Path:
     if shutil.which("gcc") is None:
         pytest.skip("gcc is not installed: cannot compile the C test FMU")
     return build_c_fmi3(tmp_path_factory.mktemp("c_fmi3"))
+
+
+@pytest.fixture(scope="session")
+def c_stair_fmu(tmp_path_factory) -> Path:
+    """CStair.fmu, an FMI 2.0 FMU that ends the simulation itself, compiled with gcc."""
+    if shutil.which("gcc") is None:
+        pytest.skip("gcc is not installed: cannot compile the C test FMU")
+    return build_c_stair(tmp_path_factory.mktemp("c_stair"))
 
 
 def write_scenario(path: Path, text: str) -> Path:

@@ -3,7 +3,6 @@ from __future__ import annotations
 
 import pytest
 
-from lpmsm.orchestrator.errors import FmuError
 from lpmsm.orchestrator.fmu_unit import describe
 from lpmsm.orchestrator.results import load_result
 from lpmsm.orchestrator.runner import run_scenario
@@ -45,11 +44,3 @@ def test_fmi3_fmu_runs_with_fmi2_fmus(tmp_path, clock_fmu, c_fmi3_fmu):
     # gain at tick k reads clock.t_end = t_{k+1} (clock first); k = 2 until the event at 3 ms, then -1
     assert r["gain.y"] == pytest.approx([0, 2e-3, 4e-3, 6e-3, -4e-3, -5e-3], abs=1e-15)
     assert r.metadata["fmus"]["gain"]["fmi_version"] == "3.0"
-
-
-def test_fmi3_terminate_request_is_an_error(tmp_path, clock_fmu, c_fmi3_fmu):
-    path = scenario(tmp_path, clock_fmu, c_fmi3_fmu, start="{stop_at: 0.003}")
-    with pytest.raises(FmuError, match=r"^FMU 'gain': fmi3DoStep asked to terminate the simulation at t = 0\.003 s; "
-                                       r"FMU says: \[OK\] stop_at reached$"):
-        run_scenario(path, tmp_path / "out")
-    assert load_result(tmp_path / "out").metadata["status"] == "incomplete"

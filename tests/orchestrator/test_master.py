@@ -5,7 +5,7 @@ from fractions import Fraction
 
 import pytest
 
-from lpmsm.orchestrator.errors import TimingError
+from lpmsm.orchestrator.errors import Interrupted, TerminationRequest, TimingError
 from lpmsm.orchestrator.master import Action, Drive, Link, Master, Plan
 
 BASE = Fraction(1, 1000)
@@ -223,3 +223,45 @@ def test_unit_error_stops_the_run_and_stats_tell_how_far():
     assert master.stats.steps == {"a": 5}
     assert master.stats.ticks_done == 5
     assert master.time == 0.005
+
+
+# ----------------------------------------------------------------------------- ending early
+@pytest.mark.parametrize("algorithm", ["gauss-seidel", "jacobi"])
+def test_a_pending_signal_ends_the_run_before_the_next_tick(algorithm):
+    import signal
+
+    pending = []
+    log = []
+    a = Mock("a", lambda t, h, u: pending.append(signal.SIGTERM) if t == 0.004 else 0.0, log=log)
+    b = Mock("b", log=log)
+    master = Master({"a": a, "b": b}, plan([("a", 1), ("b", 2)], algorithm=algorithm, record=(("a", "y"),)))
+    rows = Rows()
+    with pytest.raises(Interrupted, match=r"^interrupted at t = 0\.005 s \(SIGTERM\)$") as info:
+        master.run([rows], interrupt=pending)
+    assert (info.value.signum, info.value.time, info.value.exit_code) == (signal.SIGTERM, 0.005, 143)
+    # tick 4 is finished (b steps there too, its row 0.005 read); tick 5 never starts
+    assert log[-2:] == [("step", "a", 0.004), ("step", "b", 0.004)]
+    assert master.stats.ticks_done == 5 and [t for t, _ in rows.rows] == [k / 1000 for k in range(6)]
+    assert master.stats.steps == {"a": 5, "b": 3}
+
+
+@pytest.mark.parametrize("algorithm", ["gauss-seidel", "jacobi"])
+def test_a_termination_request_ends_the_run_normally_at_the_start_of_its_step(algorithm):
+    def f(t, h, u):
+        if t == 0.006:
+            raise TerminationRequest("terminated by FMU 'a' at t = 0.006 s", unit="a", time=t)
+        return t
+
+    log = []
+    a, b = Mock("a", f, log=log), Mock("b", log=log)
+    master = Master({"b": b, "a": a}, plan([("b", 1), ("a", 3)], algorithm=algorithm, record=(("a", "y"),)))
+    rows = Rows()
+    stats = master.run([rows])
+    assert stats.terminated == "terminated by FMU 'a' at t = 0.006 s"
+    assert stats.ticks_done == 6 and [t for t, _ in rows.rows] == [k / 1000 for k in range(7)]  # no row at 0.007
+    assert stats.steps == {"b": 7, "a": 2} and log[-1] == ("step", "a", 0.006)
+
+
+def test_a_plain_run_is_not_terminated():
+    _, stats = run(plan([("a", 1)]), [Mock("a")])
+    assert stats.terminated is None and stats.ticks_done == 12

@@ -102,7 +102,7 @@ def test_algebraic_loop_of_pythonfmu_units_is_named(tmp_path, echo_fmu):
 # ----------------------------------------------------------------------------- while running
 @pytest.mark.parametrize("mode, message", [
     (1, r"^FMU 'echo': variable y is nan \(non-finite\) at t = 0\.006 s \(fmi2GetReal after fmi2DoStep\)$"),
-    (2, r"^FMU 'echo': fmi2DoStep returned Discard at t = 0\.005 s"),
+    (4, r"^FMU 'echo': fmi2DoStep returned Discard at t = 0\.005 s; FMU says: \[Error\] step refused on request$"),
     (3, r"^FMU 'echo': fmi2DoStep returned Fatal at t = 0\.005 s; FMU says: .*probe failure requested"),
 ])
 def test_fmu_failures_keep_partial_results(tmp_path, capsys, clock_fmu, echo_fmu, mode, message):
@@ -151,7 +151,7 @@ def test_c_fmu_without_variable_step_refuses_a_short_last_step(tmp_path, c_plant
         run_scenario(path, tmp_path / "out")
 
 
-def test_interrupt_marks_the_run_incomplete(tmp_path, clock_fmu, echo_fmu, monkeypatch):
+def test_interrupt_marks_the_run_interrupted(tmp_path, clock_fmu, echo_fmu, monkeypatch):
     from lpmsm.orchestrator import master as master_mod
 
     path = probe_scenario(tmp_path, clock_fmu, echo_fmu, stop=3.0)
@@ -164,7 +164,8 @@ def test_interrupt_marks_the_run_incomplete(tmp_path, clock_fmu, echo_fmu, monke
     with pytest.raises(KeyboardInterrupt):
         run_scenario(path, tmp_path / "out", progress=interrupted)
     info = meta(tmp_path / "out")
-    assert info["status"] == "incomplete" and info["error"] == "interrupted"
+    assert info["status"] == "interrupted" and info["error"] is None
+    assert info["stop_reason"] == "interrupted at t = 1.024 s"
     assert info["ticks_done"] == 1024 and len(rows(tmp_path / "out")) == 1 + 1025
 
 

@@ -3,11 +3,14 @@
 After ``do_step(t, h)`` the outputs equal the inputs set before that step
 (sample at the start, hold over the step).  ``fail_at >= 0`` makes the first
 step with ``t >= fail_at`` fail the way ``fail_mode`` says:
-1 output ``y = NaN``; 2 return Discard; 3 raise (pythonfmu returns Fatal).
+1 output ``y = NaN``; 2 return False (pythonfmu: Discard, and ``fmi2Terminated`` true: a
+request to end the simulation); 3 raise (pythonfmu returns Fatal); 4 log an error and
+return False (a refused step).
 """
 import math
 
 from pythonfmu import Boolean, Fmi2Causality, Fmi2Initial, Fmi2Slave, Fmi2Variability, Integer, Real, String
+from pythonfmu.enums import Fmi2Status
 
 
 class ProbeEcho(Fmi2Slave):
@@ -39,11 +42,14 @@ class ProbeEcho(Fmi2Slave):
         par = dict(causality=Fmi2Causality.parameter)
         self.register_variable(Real("gain", variability=Fmi2Variability.tunable, description="gain [1]", **par))
         self.register_variable(Real("fail_at", variability=Fmi2Variability.fixed, description="fail time [s]", **par))
-        self.register_variable(Integer("fail_mode", variability=Fmi2Variability.fixed, description="1 nan, 2 discard, 3 raise", **par))
+        self.register_variable(Integer("fail_mode", variability=Fmi2Variability.fixed, description="1 nan, 2 return False, 3 raise, 4 log error and return False", **par))
 
     def do_step(self, current_time, step_size):
         if 0 <= self.fail_at <= current_time + 1e-12:
             if self.fail_mode == 2:
+                return False
+            if self.fail_mode == 4:
+                self.log("step refused on request", Fmi2Status.error)
                 return False
             if self.fail_mode == 3:
                 raise RuntimeError("probe failure requested")
