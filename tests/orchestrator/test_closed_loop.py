@@ -37,7 +37,7 @@ def test_nominal_step_meets_the_reference_model(nominal):
 
 def test_two_ms_dead_time_on_the_current_command_stays_stable(nominal, deadtime):
     link = [lk for lk in deadtime.setup.plan.links if lk.dst_unit == "plant" and lk.dst_var == "iq_ref"]
-    assert [(lk.src_unit, lk.src_var, lk.delay) for lk in link] == [("observer", "iq_ref", 60)]  # 2 ms = 60 ticks
+    assert [(lk.src_unit, lk.src_var, lk.delay) for lk in link] == [("observer", "iq_ref", 2)]  # 2 ms = 2 ticks of 1 ms
     r = load_result(deadtime.out_dir)
     # the plant's input is the observer's output of exactly 2 ms before (rows every 1 ms), initial output before
     iq_obs, iq_plant = r["observer.iq_ref"], r["plant.iq_ref"]
