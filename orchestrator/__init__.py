@@ -15,7 +15,7 @@ import importlib
 
 #: Public name -> module of this package defining it.
 _API = {
-    "run_scenario": "runner", "prepare": "runner", "RunResult": "runner", "version": "runner",
+    "run_scenario": "runner", "Session": "runner", "prepare": "runner", "RunResult": "runner", "version": "runner",
     "load_scenario": "scenario_parse", "parse_scenario": "scenario_parse",
     "Scenario": "scenario",
     "load_result": "results", "Result": "results",

@@ -312,7 +312,6 @@ class FmuUnit:
                 addLoggerProxy(ctypes.byref(self._callbacks))
                 self._fmu = fmu
                 fmu.instantiate(callbacks=self._callbacks, loggingOn=True)
-                fmu.setupExperiment(startTime=0.0, stopTime=stop_time)
             else:
                 from fmpy.fmi3 import FMU3Slave
 
@@ -326,6 +325,17 @@ class FmuUnit:
                            function="instantiate", time=0.0) from None
         self._c = fmu.component
         self._f = fmu._functions
+        self._bind_out: list[_Group] = []
+        self._bind_in: list[_Group] = []
+        self._n_out = 0
+        self._initialize(start, inputs, stop_time)
+
+    def _initialize(self, start: Sequence[tuple[str, Any]], inputs: Sequence[tuple[str, Any]],
+                    stop_time: float | None) -> None:
+        """From the instantiated state: experiment, start values, initialization mode with ``inputs``."""
+        fmu = self._fmu
+        if self.version == 2:
+            self._guard(lambda: fmu.setupExperiment(startTime=0.0, stopTime=stop_time), 0.0)
         for var, value in start:
             self.set_value(var, value, 0.0)
         self._guard(lambda: fmu.enterInitializationMode() if self.version == 2 else
@@ -333,9 +343,29 @@ class FmuUnit:
         for var, value in inputs:
             self.set_value(var, value, 0.0)
         self._guard(fmu.exitInitializationMode, 0.0)
-        self._bind_out: list[_Group] = []
-        self._bind_in: list[_Group] = []
-        self._n_out = 0
+
+    @property
+    def alive(self) -> bool:
+        """True while the instance exists and has not failed fatally (it may be reset)."""
+        return self._fmu is not None and not self._dead
+
+    def reset(self, start: Sequence[tuple[str, Any]] = (), *, inputs: Sequence[tuple[str, Any]] = (),
+              stop_time: float | None = None) -> None:
+        """Back to the state of a fresh instance initialized with ``start`` and ``inputs``:
+        ``fmi2Reset``/``fmi3Reset``, then as :meth:`__init__` after instantiation.
+
+        Raises
+        ------
+        FmuError
+            If the FMU cannot reset or initialize again (the caller then loads a fresh instance).
+        """
+        if not self.alive:
+            raise FmuError(f"FMU {self.name!r}: cannot reset a freed or failed instance", unit=self.name,
+                           function="reset", time=self.time)
+        self.messages.clear()
+        self._guard(self._fmu.reset, self.time)
+        self.time = 0.0
+        self._initialize(start, inputs, stop_time)
 
     def _log3(self, env, status, category, message) -> None:
         _keep(self.messages, status, message)

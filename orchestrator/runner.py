@@ -5,6 +5,11 @@ This is the library entry point behind ``lpmsm run`` and ``lpmsm check``:
 >>> from lpmsm.orchestrator.runner import run_scenario
 >>> run = run_scenario("scenarios/fig3a-nominal-step.yaml", "results/fig3a")  # doctest: +SKIP
 >>> run.metrics["rise_time_90"]["value"]                                       # doctest: +SKIP
+
+Many runs in one process reuse their FMU instances through a :class:`Session`: each run
+resets the instances it had (``fmi2Reset``/``fmi3Reset``, then start values and
+initialization as for a fresh instance) instead of loading the FMUs again; an instance that
+cannot reset is replaced by a fresh one. :func:`run_scenario` is a session of one run.
 """
 from __future__ import annotations
 
@@ -19,7 +24,7 @@ from typing import Callable, Iterable
 
 from lpmsm.orchestrator import metrics as _metrics
 from lpmsm.orchestrator import plugins
-from lpmsm.orchestrator.errors import CosimError, CosimWarning, Interrupted, ScenarioError
+from lpmsm.orchestrator.errors import CosimError, CosimWarning, FmuError, Interrupted, ScenarioError
 from lpmsm.orchestrator.fmu_unit import FmuInfo, FmuUnit, describe
 from lpmsm.orchestrator.interrupts import deferred_signals
 from lpmsm.orchestrator.master import Master, RunStats
@@ -29,7 +34,7 @@ from lpmsm.orchestrator.scenario_parse import load_scenario
 from lpmsm.orchestrator.timebase import fmt_seconds
 from lpmsm.orchestrator.wiring import Setup, wire
 
-__all__ = ["RunResult", "prepare", "resolve_fmu_paths", "run_scenario", "version"]
+__all__ = ["RunResult", "Session", "prepare", "resolve_fmu_paths", "run_scenario", "version"]
 
 
 def version() -> str:
@@ -68,8 +73,11 @@ class RunResult:
 
 
 def prepare(scenario: Scenario | Path | str, *, overrides: Iterable[str] = (),
-            fmu_dir: Path | str | None = None) -> Setup:
-    """Load (if a path), resolve the FMU files (building built-ins) and check the scenario."""
+            fmu_dir: Path | str | None = None, described: dict | None = None) -> Setup:
+    """Load (if a path), resolve the FMU files (building built-ins) and check the scenario.
+
+    ``described`` caches the model descriptions read, by file (path, size and modification time).
+    """
     if not isinstance(scenario, Scenario):
         scenario = load_scenario(scenario, overrides)
     paths = resolve_fmu_paths(scenario, fmu_dir)
@@ -77,7 +85,7 @@ def prepare(scenario: Scenario | Path | str, *, overrides: Iterable[str] = (),
     problems = []
     for spec in scenario.fmus:
         try:
-            infos[spec.name] = describe(paths[spec.name], name=spec.name)
+            infos[spec.name] = _describe(paths[spec.name], spec.name, described)
         except CosimError as exc:
             problems.append(f"{scenario.source}: fmus.{spec.name}.fmu: {exc}")
     if problems:
@@ -86,6 +94,90 @@ def prepare(scenario: Scenario | Path | str, *, overrides: Iterable[str] = (),
     for text in setup.warnings:
         warnings.warn(text, CosimWarning, stacklevel=2)
     return setup
+
+
+def _describe(path: Path, name: str, cache: dict | None) -> FmuInfo:
+    if cache is None:
+        return describe(path, name=name)
+    st = path.stat()
+    key = (str(path.resolve()), st.st_size, st.st_mtime_ns)
+    if key not in cache:
+        cache[key] = describe(path, name=name)
+    return cache[key]
+
+
+class Session:
+    """Runs scenarios one after another on FMU instances kept from run to run.
+
+    An instance is kept under its name in the scenario and reused by the next run that has an
+    instance of that name from the same FMU file: reset (``fmi2Reset`` / ``fmi3Reset``), given
+    that run's start values and initialized, as a fresh one would be. It is replaced by a fresh
+    instance when it cannot reset or after it failed fatally. Results are bit-identical to those
+    of fresh instances (``tests/orchestrator/test_session.py``). Model descriptions are read once.
+
+    >>> with Session() as session:                                               # doctest: +SKIP
+    ...     for m in (4.55, 9.1, 13.65):
+    ...         session.run("fig7d-proposed", f"out/M{m}", overrides=[f"plant.M={m}"])
+    """
+
+    def __init__(self, *, fmu_dir: Path | str | None = None) -> None:
+        self.fmu_dir = fmu_dir
+        self._units: dict[str, FmuUnit] = {}
+        self._described: dict = {}
+        #: Runs that reused an instance / loaded a fresh one, by instance name.
+        self.reused: dict[str, int] = {}
+        self.loaded: dict[str, int] = {}
+
+    def prepare(self, scenario: Scenario | Path | str, *, overrides: Iterable[str] = ()) -> Setup:
+        """:func:`prepare` with this session's FMU cache folder and model descriptions."""
+        return prepare(scenario, overrides=overrides, fmu_dir=self.fmu_dir, described=self._described)
+
+    def run(self, scenario: Scenario | Path | str, out_dir: Path | str | None = None, *,
+            overrides: Iterable[str] = (), progress: Callable[[float], None] | None = None) -> RunResult:
+        """:func:`run_scenario` on this session's instances (same arguments, results and errors)."""
+        with deferred_signals() as pending:
+            return _run(scenario, out_dir, overrides, self.fmu_dir, progress, pending, self)
+
+    def close(self) -> None:
+        """Free every kept instance."""
+        units, self._units = self._units, {}
+        for unit in units.values():
+            unit.close()
+
+    def __enter__(self) -> "Session":
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self.close()
+
+    # ------------------------------------------------------------------ instances
+    def _acquire(self, name: str, info: FmuInfo, start, inputs, stop_time: float) -> FmuUnit:
+        unit = self._units.pop(name, None)
+        if unit is not None and unit.info.path == info.path and unit.info.sha256 == info.sha256:
+            try:
+                unit.reset(start, inputs=inputs, stop_time=stop_time)
+                self.reused[name] = self.reused.get(name, 0) + 1
+                return unit
+            except FmuError:
+                pass  # cannot reset (or reinitialize): a fresh instance below
+        if unit is not None:
+            unit.close()
+        unit = FmuUnit(name, info, start, stop_time=stop_time, inputs=inputs)
+        self.loaded[name] = self.loaded.get(name, 0) + 1
+        return unit
+
+    def _release(self, units: dict[str, FmuUnit]) -> None:
+        """Keep the instances of a finished run (failed or not), except those that died."""
+        for name, unit in units.items():
+            if unit.alive:
+                self._units[name] = unit
+            else:
+                unit.close()
+
+    def _drop_others(self, names) -> None:
+        """Free kept instances whose names the next run does not use."""
+        for name in [n for n in self._units if n not in names]:
+            self._units.pop(name).close()
 
 
 def _fmu_meta(setup: Setup) -> dict:
@@ -137,13 +229,13 @@ def run_scenario(scenario: Scenario | Path | str, out_dir: Path | str | None = N
         rows recorded so far and ``run.json`` says ``interrupted`` (``stop_reason``
         ``interrupted at t = ... s (SIGINT)``).
     """
-    with deferred_signals() as pending:
-        return _run(scenario, out_dir, overrides, fmu_dir, progress, pending)
+    with Session(fmu_dir=fmu_dir) as session:
+        return session.run(scenario, out_dir, overrides=overrides, progress=progress)
 
 
-def _run(scenario, out_dir, overrides, fmu_dir, progress, pending: list[int]) -> RunResult:
+def _run(scenario, out_dir, overrides, fmu_dir, progress, pending: list[int], session: Session) -> RunResult:
     try:
-        setup = prepare(scenario, overrides=overrides, fmu_dir=fmu_dir)
+        setup = session.prepare(scenario, overrides=overrides)
     except CosimError as exc:
         stopped = _startup_interrupt(pending)  # e.g. an FMU build child killed by the same Ctrl-C
         if out_dir is not None:  # say in the results directory why nothing ran
@@ -176,11 +268,12 @@ def _run(scenario, out_dir, overrides, fmu_dir, progress, pending: list[int]) ->
     units: dict[str, FmuUnit] = {}
     recorder = CsvRecorder(out / SIGNALS)
     master = None
+    session._drop_others({spec.name for spec in scn.fmus})
     try:
         for spec in scn.fmus:
             _check(pending)
-            units[spec.name] = FmuUnit(spec.name, setup.infos[spec.name], spec.start, stop_time=float(scn.stop_time),
-                                       inputs=initial_inputs(plan, spec.name))
+            units[spec.name] = session._acquire(spec.name, setup.infos[spec.name], spec.start,
+                                                initial_inputs(plan, spec.name), float(scn.stop_time))
         _check(pending)
         master = Master(units, plan)
         stats = master.run([recorder], progress=progress, interrupt=pending)
@@ -200,8 +293,7 @@ def _run(scenario, out_dir, overrides, fmu_dir, progress, pending: list[int]) ->
         raise
     finally:
         recorder.close()
-        for unit in units.values():
-            unit.close()
+        session._release(units)
     result = load_result(out)
     values = {}
     for m in scn.metrics:
