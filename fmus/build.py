@@ -21,6 +21,7 @@ processes building the same FMU at once never see a partial file.
 """
 from __future__ import annotations
 
+import functools
 import hashlib
 import json
 import os
@@ -135,10 +136,8 @@ def fmu_path(name: str, out_dir: Path | str) -> Path:
 
 def source_digest(name: str) -> str:
     """sha256 of what FMU ``name`` is built from: pythonfmu's version, module names and file contents."""
-    from importlib.metadata import version
-
     src = _source(name)
-    h = hashlib.sha256(f"pythonfmu {version('pythonfmu')}\n{src.model}\n".encode())
+    h = hashlib.sha256(f"pythonfmu {_pythonfmu_version()}\n{src.model}\n".encode())
     shipped = [(src.script.name, src.script), *((p.name, p) for p in src.project_files),
                *((f"{m}.py", p) for m, p in src.shared.items()),
                *((f"documentation/{p.relative_to(src.documentation)}", p)
@@ -148,6 +147,13 @@ def source_digest(name: str) -> str:
         h.update(f"{shipped_as}\n{len(data)}\n".encode())
         h.update(data)
     return h.hexdigest()
+
+
+@functools.cache
+def _pythonfmu_version() -> str:
+    from importlib.metadata import version
+
+    return version("pythonfmu")
 
 
 def _stamp(target: Path) -> Path:

@@ -14,6 +14,7 @@ cannot reset is replaced by a fresh one. :func:`run_scenario` is a session of on
 from __future__ import annotations
 
 import datetime as _dt
+import functools
 import importlib.metadata
 import platform
 import sys
@@ -39,10 +40,7 @@ __all__ = ["RunResult", "Session", "prepare", "resolve_fmu_paths", "run_scenario
 
 def version() -> str:
     """Version of the installed ``lpmsm-cosim`` package."""
-    try:
-        return importlib.metadata.version("lpmsm-cosim")
-    except importlib.metadata.PackageNotFoundError:
-        return "unknown"
+    return _pkg("lpmsm-cosim")
 
 
 def resolve_fmu_paths(scenario: Scenario, fmu_dir: Path | str | None = None) -> dict[str, Path]:
@@ -96,6 +94,17 @@ def prepare(scenario: Scenario | Path | str, *, overrides: Iterable[str] = (),
     return setup
 
 
+def _stamps(files: dict[Path, int]) -> dict[Path, int]:
+    """Modification times (ns) of ``files`` now (-1 for a file that is gone)."""
+    out = {}
+    for f in files:
+        try:
+            out[f] = f.stat().st_mtime_ns
+        except OSError:
+            out[f] = -1
+    return out
+
+
 def _describe(path: Path, name: str, cache: dict | None) -> FmuInfo:
     if cache is None:
         return describe(path, name=name)
@@ -124,13 +133,27 @@ class Session:
         self.fmu_dir = fmu_dir
         self._units: dict[str, FmuUnit] = {}
         self._described: dict = {}
+        self._loaded: dict[tuple, tuple[Scenario, dict[Path, int]]] = {}
         #: Runs that reused an instance / loaded a fresh one, by instance name.
         self.reused: dict[str, int] = {}
         self.loaded: dict[str, int] = {}
 
     def prepare(self, scenario: Scenario | Path | str, *, overrides: Iterable[str] = ()) -> Setup:
-        """:func:`prepare` with this session's FMU cache folder and model descriptions."""
-        return prepare(scenario, overrides=overrides, fmu_dir=self.fmu_dir, described=self._described)
+        """:func:`prepare` with this session's FMU cache folder and model descriptions; a scenario file
+        is read again only when it or a file it includes has changed since the session last read it."""
+        if not isinstance(scenario, Scenario):
+            scenario = self._load(scenario, tuple(overrides))
+        return prepare(scenario, fmu_dir=self.fmu_dir, described=self._described)
+
+    def _load(self, text: Path | str, overrides: tuple[str, ...]) -> Scenario:
+        key = (str(plugins.find_scenario(text).resolve()), overrides)
+        cached = self._loaded.get(key)
+        if cached is not None and _stamps(cached[1]) == cached[1]:
+            return cached[0]
+        scenario = load_scenario(text, overrides)
+        files = {p for p in (scenario.origins.files.values() if scenario.origins else ()) if p is not None}
+        self._loaded[key] = (scenario, _stamps(dict.fromkeys(files | {Path(key[0])}, 0)))
+        return scenario
 
     def run(self, scenario: Scenario | Path | str, out_dir: Path | str | None = None, *,
             overrides: Iterable[str] = (), progress: Callable[[float], None] | None = None) -> RunResult:
@@ -332,7 +355,10 @@ def _one_line(exc: BaseException) -> str:
     return f"{type(exc).__name__}: {text[0] if text else ''}"
 
 
+@functools.cache
 def _pkg(name: str) -> str:
+    """Installed version of distribution ``name`` (looked up once per process: the lookup scans every
+    installed distribution's metadata, milliseconds per call)."""
     try:
         return importlib.metadata.version(name)
     except importlib.metadata.PackageNotFoundError:
