@@ -90,3 +90,17 @@ def test_instances_a_run_does_not_use_are_freed(tmp_path, fmu_dir, clock_fmu, ec
         session.run(probe(tmp_path, clock_fmu, echo_fmu, "p"), tmp_path / "b")
         assert sorted(session._units) == ["clock", "echo"]
     assert session._units == {}
+
+
+def test_a_scenario_file_is_read_again_when_it_or_an_include_changes(tmp_path, clock_fmu, echo_fmu):
+    import os
+
+    base = probe(tmp_path, clock_fmu, echo_fmu, "base")
+    top = write_scenario(tmp_path / "top.yaml", "include: base.yaml\nname: top\n")
+    with Session() as session:
+        first = session.run(top, tmp_path / "a").setup.scenario
+        assert session.run(top, tmp_path / "b").setup.scenario is first   # unchanged: not read again
+        base.write_text(base.read_text().replace("gain: 3.0", "gain: 5.0"))
+        os.utime(base, ns=(base.stat().st_atime_ns, base.stat().st_mtime_ns + 10**9))
+        changed = session.run(top, tmp_path / "c").setup.scenario
+    assert changed is not first and changed.fmu("echo").start == (("gain", 5.0),)
