@@ -22,6 +22,7 @@ PLUGIN = Plugin(
     name="paper",
     fmus={name: partial(fmu_build.ensure_built, name) for name in fmu_build.BUILTIN},
     scenarios=SCENARIO_DIR,
-    commands=("lpmsm.paper.commands.build", "lpmsm.paper.commands.design", "lpmsm.paper.commands.report"),
+    commands=("lpmsm.paper.commands.bench", "lpmsm.paper.commands.build", "lpmsm.paper.commands.design",
+              "lpmsm.paper.commands.report"),
     plot_layouts=(PAPER_LAYOUT,),
 )
