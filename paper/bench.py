@@ -423,7 +423,10 @@ def run_libcosim(setup: Setup, *, pin: bool) -> tuple[float, list[float], dict]:
         os.sched_setaffinity(0, {cpu})  # the worker threads created below inherit it
         placement["cpus"] = [cpu]
     try:
+        threads = _thread_count()
         execution = CosimExecution.from_step_size(int(base_ns))
+        placement["worker_threads"] = _thread_count() - threads  # the fixed-step algorithm's pool
+        placement["libcosim_version"] = _libcosim_version()
         slaves, index = [], {}
         for name, n in plan.steps:
             if n != 1:
@@ -473,6 +476,23 @@ def run_libcosim(setup: Setup, *, pin: bool) -> tuple[float, list[float], dict]:
         if pin:
             os.sched_setaffinity(0, affinity)
     return seconds, xs, placement
+
+
+def _thread_count() -> int:
+    return len(os.listdir("/proc/self/task"))
+
+
+def _libcosim_version() -> str:
+    """The version of the libcosim inside libcosimpy's native library (``cosim_libcosim_version``)."""
+    from libcosimpy._internal import libcosimc
+
+    class Version(ctypes.Structure):
+        _fields_ = [("major", ctypes.c_int), ("minor", ctypes.c_int), ("patch", ctypes.c_int)]
+
+    fn = libcosimc().cosim_libcosim_version
+    fn.restype, fn.argtypes = Version, []
+    v = fn()
+    return f"{v.major}.{v.minor}.{v.patch}"
 
 
 def _libcosim_samples(observer, slave: int, ref: int, steps: int, base_ns: int) -> list[float]:
@@ -731,6 +751,10 @@ def format_table(result: dict) -> str:
         lines.append(f"speedup vs libcosim (libcosim min / orchestrator Jacobi min): {result['speedup_vs_libcosim']:.2f} "
                      f"(libcosim unpinned {by['unpinned']:.2f}, pinned to one CPU {by['pinned']:.2f}); "
                      "the orchestrator cases ran unpinned")
+        for name in ("libcosim", "libcosim-pinned"):
+            p = result["cases"][name]["cpu_placement"]
+            lines.append(f"  {name}: libcosim {p['libcosim_version']}, {p['worker_threads']} worker thread(s), "
+                         f"CPUs {p['cpus']}{' (pinned)' if p['pinned'] else ' (as inherited)'}")
     else:
         lines.append(f"libcosim: skipped: {result['skipped']['libcosim']}")
     if "memory" in result:
