@@ -35,10 +35,10 @@ With ``memory=True`` also the growth of the resident set (``VmRSS``) from a 1 s 
 100 s Fig. 7d run recorded every 0.1 s.
 
 Trajectory checks: each timed run's ``plant.x`` at every tick is compared with a
-reference before any time is reported: the floor and every Gauss-Seidel run with the first
-Gauss-Seidel run, bit for bit; libcosim with the orchestrator's Jacobi run (bit for bit
-where it is; otherwise the maximum difference is reported and no speedup is given above
-:data:`LIBCOSIM_TOLERANCE`).  A failed check raises :class:`BenchError`.
+reference before any time is reported: the floor, the cold start and every Gauss-Seidel run
+with the first Gauss-Seidel run, every Jacobi run with the first, bit for bit (a failure raises
+:class:`BenchError`); libcosim with the orchestrator's Jacobi run: the maximum difference is
+reported, and above :data:`LIBCOSIM_TOLERANCE` libcosim's time and the speedup are withheld.
 """
 from __future__ import annotations
 
@@ -78,9 +78,10 @@ __all__ = ["SCENARIO", "TRAJECTORY", "LIBCOSIM_TOLERANCE", "BenchError", "CaseTi
 SCENARIO = "fig7d-proposed"
 #: The signal every case's trajectory is compared on.
 TRAJECTORY = ("plant", "x")
-#: Largest |x_libcosim - x_jacobi| [m] for which a speedup is still reported: 1e-12 m is
-#: 1e-9 of the 1 mm step, some 10^4 ulp of x there (x ~ 1e-3 m, ulp ~ 2e-19 m), so only
-#: rounding differences pass (an order of exchange or a missed step moves x by > 1e-9 m).
+#: Largest |x_libcosim - x_jacobi| [m] for which a speedup is still reported: 1e-12 m is 1e-9 of the
+#: 1 mm step, room for accumulated rounding (the ulp of x ~ 1e-3 m is 2.2e-19 m: 1e-12 m is ~5e6 ulp)
+#: and far below any difference of semantics (on Fig. 7d Gauss-Seidel and Jacobi differ by up to
+#: 7.3e-5 m, a trajectory shifted by one step by up to 4.1e-5 m; docs/performance.md).
 LIBCOSIM_TOLERANCE = 1e-12
 #: Rows the recorder case writes per round.
 RECORDER_ROWS = 5000
@@ -590,17 +591,22 @@ def memory_growth(tmp: Path, *, fmu_dir: Path | str | None = None) -> dict:
 # ----------------------------------------------------------------------------- checks
 
 def compare(name: str, got: Sequence[float], ref: Sequence[float], ref_name: str, *,
-            tolerance: float = 0.0) -> dict:
-    """The check of one trajectory against its reference; raises :class:`BenchError` above ``tolerance``."""
+            tolerance: float = 0.0, strict: bool = True) -> dict:
+    """The check of one trajectory against its reference.
+
+    Above ``tolerance`` (or a non-finite difference) a ``strict`` check raises :class:`BenchError`;
+    otherwise the result says ``within_tolerance: False`` and the caller withholds the time.
+    """
     if len(got) != len(ref):
         raise BenchError(f"{name}: {len(got)} samples of {'.'.join(TRAJECTORY)}, {ref_name} has {len(ref)}")
     diff = max((abs(a - b) for a, b in zip(got, ref)), default=0.0)
     identical = list(got) == list(ref)
-    if not math.isfinite(diff) or diff > tolerance:
+    within = math.isfinite(diff) and diff <= tolerance
+    if strict and not within:
         raise BenchError(f"{name}: {'.'.join(TRAJECTORY)} differs from {ref_name} by up to {diff!r} "
                          f"(tolerance {tolerance!r}); its time is not comparable")
     return {"reference": ref_name, "samples": len(got), "bit_identical": identical, "max_abs_diff": diff,
-            "tolerance": tolerance}
+            "tolerance": tolerance, "within_tolerance": within}
 
 
 # ----------------------------------------------------------------------------- the bench
@@ -631,10 +637,11 @@ def run_bench(repeat: int = 5, *, memory: bool = False, fmu_dir: Path | str | No
     with tempfile.TemporaryDirectory(prefix="lpmsm-bench-") as tmp_name:
         tmp = Path(tmp_name)
 
-        def check(name: str, xs: list[float], ref: list[float], ref_name: str, tolerance: float = 0.0) -> None:
-            result = compare(name, xs, ref, ref_name, tolerance=tolerance)
+        def check(name: str, xs: list[float], ref: list[float], ref_name: str, tolerance: float = 0.0,
+                  strict: bool = True) -> None:
+            result = compare(name, xs, ref, ref_name, tolerance=tolerance, strict=strict)
             old = checks.get(name)
-            if old is None or result["max_abs_diff"] > old["max_abs_diff"]:
+            if old is None or not result["max_abs_diff"] <= old["max_abs_diff"]:  # the worst round (NaN too)
                 checks[name] = result
 
         for r in range(repeat):
@@ -657,7 +664,7 @@ def run_bench(repeat: int = 5, *, memory: bool = False, fmu_dir: Path | str | No
             if skip is None:
                 for name, pin in (("libcosim", False), ("libcosim-pinned", True)):
                     seconds, xs, placements[name] = run_libcosim(jacobi, pin=pin)
-                    check(name, xs, ref_jacobi, "orchestrator-jacobi", LIBCOSIM_TOLERANCE)
+                    check(name, xs, ref_jacobi, "orchestrator-jacobi", LIBCOSIM_TOLERANCE, strict=False)
                     times[name].append(seconds)
 
             seconds, xs = run_cold_start(tmp / "cold", fmu_dir=fmu_dir)
@@ -678,6 +685,14 @@ def run_bench(repeat: int = 5, *, memory: bool = False, fmu_dir: Path | str | No
     cases = {}
     floor_min = min(times["floor"])
     for name, runs in times.items():
+        traj = checks.get(name, {})
+        if traj and not traj["within_tolerance"]:  # its time is not comparable: withheld
+            cases[name] = {"label": labels[name], "unit": "s", "trajectory": traj,
+                           "refused": f"{'.'.join(TRAJECTORY)} differs from {traj['reference']} by up to "
+                                      f"{traj['max_abs_diff']!r} m (tolerance {traj['tolerance']!r} m)"}
+            if name in placements:
+                cases[name]["cpu_placement"] = placements[name]
+            continue
         timing = CaseTiming(name=name, label=labels[name], runs=tuple(runs), unit="us/row" if name == "recorder" else "s",
                             fmu_steps=0 if name in ("recorder", "cold-start") else steps, check=checks.get(name, {}))
         entry = {"label": timing.label, "unit": timing.unit, "min": timing.min, "median": timing.median,
@@ -709,10 +724,14 @@ def run_bench(repeat: int = 5, *, memory: bool = False, fmu_dir: Path | str | No
         "not_measured": {"run_overhead_ratio": "the in-process reused-run API does not exist yet (bench.run_reused)"},
     }
     if skip is None:
-        by = {"unpinned": cases["libcosim"]["min"] / jacobi_min, "pinned": cases["libcosim-pinned"]["min"] / jacobi_min}
-        # the speedup against libcosim's best placement (the smaller ratio), both kept
-        result["speedup_vs_libcosim"] = min(by.values())
-        result["speedup_vs_libcosim_by_placement"] = by
+        by = {placement: cases[name]["min"] / jacobi_min
+              for placement, name in (("unpinned", "libcosim"), ("pinned", "libcosim-pinned")) if "min" in cases[name]}
+        if by:  # the speedup against libcosim's best placement (the smaller ratio), both kept
+            result["speedup_vs_libcosim"] = min(by.values())
+            result["speedup_vs_libcosim_by_placement"] = by
+        if len(by) < 2:
+            result["not_measured"]["speedup_vs_libcosim"] = "; ".join(
+                f"{n}: {cases[n]['refused']}" for n in ("libcosim", "libcosim-pinned") if "refused" in cases[n])
     else:
         result["skipped"] = {"libcosim": skip}
     if mem is not None:
@@ -740,23 +759,28 @@ def format_table(result: dict) -> str:
         text = ""
         if traj:
             text = ("== " if traj["bit_identical"] else f"~= (max |dx| {traj['max_abs_diff']:.3g} m) ") + traj["reference"]
+        if "refused" in c:
+            lines.append(f"{c['label']:38s} time withheld: {c['refused']}")
+            continue
         lines.append(f"{c['label']:38s} {c['min'] * scale:9.3f} {c['median'] * scale:9.3f} {unit:6s} {per} {ratio}  "
                      f"{text}".rstrip())
     lines += ["",
               f"ratio to floor (orchestrator GS min / floor min): {result['ratio_to_floor']:.2f}",
               f"real-time factor (GS): {result['real_time_factor']:.2f} simulated s per wall s; "
               f"{result['us_per_fmu_step']:.2f} us per FMU step"]
-    if "speedup_vs_libcosim" in result:
-        by = result["speedup_vs_libcosim_by_placement"]
-        lines.append(f"speedup vs libcosim (libcosim min / orchestrator Jacobi min): {result['speedup_vs_libcosim']:.2f} "
-                     f"(libcosim unpinned {by['unpinned']:.2f}, pinned to one CPU {by['pinned']:.2f}); "
-                     "the orchestrator cases ran unpinned")
+    if "skipped" in result:
+        lines.append(f"libcosim: skipped: {result['skipped']['libcosim']}")
+    else:
+        if "speedup_vs_libcosim" in result:
+            by = ", ".join(f"libcosim {k} {v:.2f}" for k, v in result["speedup_vs_libcosim_by_placement"].items())
+            lines.append(f"speedup vs libcosim (libcosim min / orchestrator Jacobi min): "
+                         f"{result['speedup_vs_libcosim']:.2f} ({by}); the orchestrator cases ran unpinned")
+        if "speedup_vs_libcosim" in result["not_measured"]:
+            lines.append(f"speedup vs libcosim withheld for: {result['not_measured']['speedup_vs_libcosim']}")
         for name in ("libcosim", "libcosim-pinned"):
             p = result["cases"][name]["cpu_placement"]
             lines.append(f"  {name}: libcosim {p['libcosim_version']}, {p['worker_threads']} worker thread(s), "
                          f"CPUs {p['cpus']}{' (pinned)' if p['pinned'] else ' (as inherited)'}")
-    else:
-        lines.append(f"libcosim: skipped: {result['skipped']['libcosim']}")
     if "memory" in result:
         mem = result["memory"]
         rss = ", ".join(f"{k} {v:.1f} MB" for k, v in mem["rss_mb"].items())

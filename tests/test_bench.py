@@ -6,6 +6,7 @@ import dataclasses
 import io
 import json
 import math
+import re
 
 import pytest
 
@@ -164,3 +165,24 @@ def test_recorder_rows_are_written(tmp_path):
     assert bench.recorder_us_per_row(tmp_path / "r.csv", columns, [[0.1 * i for i in range(13)]], n=50) > 0
     lines = (tmp_path / "r.csv").read_text().splitlines()
     assert len(lines) == 51 and lines[0].split(",") == ["time", *columns]
+
+
+@pytest.mark.skipif(LIBCOSIM_SKIP is not None, reason=f"libcosim case not runnable: {LIBCOSIM_SKIP}")
+def test_a_libcosim_trajectory_beyond_the_tolerance_withholds_its_time_and_the_speedup(fmu_dir, monkeypatch):
+    real = bench.run_libcosim
+
+    def off(setup, *, pin):
+        seconds, xs, placement = real(setup, pin=pin)
+        return seconds, [x + (1e-9 if pin else 0.0) for x in xs], placement  # the pinned one off by 1e-9 m
+
+    monkeypatch.setattr(bench, "run_libcosim", off)
+    monkeypatch.setattr(bench, "run_cold_start", lambda out, fmu_dir=None: (1.0, ref))
+    ref = bench.run_orchestrator(bench.load_setup(fmu_dir=fmu_dir), fmu_dir / "ref.csv")[1]
+    out = bench.run_bench(1, fmu_dir=fmu_dir)
+    pinned = out["cases"]["libcosim-pinned"]
+    assert "min" not in pinned and not pinned["trajectory"]["within_tolerance"]
+    assert re.fullmatch(r"plant.x differs from orchestrator-jacobi by up to [0-9.e-]+ m \(tolerance 1e-12 m\)",
+                        pinned["refused"])
+    assert set(out["speedup_vs_libcosim_by_placement"]) == {"unpinned"}
+    assert "libcosim-pinned: plant.x differs" in out["not_measured"]["speedup_vs_libcosim"]
+    assert "time withheld: plant.x differs" in bench.format_table(out)
