@@ -62,7 +62,7 @@ from lpmsm.orchestrator.errors import CosimError, FmuError
 from lpmsm.orchestrator.fmu_unit import FmuUnit
 from lpmsm.orchestrator.master import Master
 from lpmsm.orchestrator.results import CsvRecorder
-from lpmsm.orchestrator.runner import initial_inputs, prepare
+from lpmsm.orchestrator.runner import Session, initial_inputs, prepare
 from lpmsm.orchestrator.scenario_files import load_merged
 from lpmsm.orchestrator.scenario_parse import parse_scenario
 from lpmsm.orchestrator.plugins import find_scenario
@@ -365,13 +365,13 @@ def run_orchestrator(setup: Setup, csv_path: Path) -> tuple[float, list[float]]:
     return stats.wall_time, _csv_column(csv_path, ".".join(TRAJECTORY))
 
 
-def run_reused(setup: Setup) -> tuple[float, list[float]]:
-    """Slot for the "reused run" case (an in-process API that resets the FMUs and runs again).
-
-    That API is being written elsewhere; until it exists this case is not measured and
-    ``run_overhead_ratio`` is left out of the results (no placeholder number).
-    """
-    raise NotImplementedError("the in-process reused-run API does not exist yet")
+def run_reused(session: Session, out: Path) -> tuple[float, float, list[float]]:
+    """One whole run of the scenario on ``session``'s kept FMU instances (reset, not reloaded):
+    (seconds of the whole ``session.run``, seconds of its master loop, the plant's x)."""
+    t0 = time.perf_counter()
+    run = session.run(SCENARIO, out)
+    whole = time.perf_counter() - t0
+    return whole, run.stats.wall_time, _csv_column(out / "signals.csv", ".".join(TRAJECTORY))
 
 
 # ----------------------------------------------------------------------------- libcosim
@@ -628,14 +628,16 @@ def run_bench(repeat: int = 5, *, memory: bool = False, fmu_dir: Path | str | No
     steps = plan.stop * len(plan.steps)
     sim_s = float(plan.stop * plan.base)
     skip = libcosim_unavailable()
-    names = ["floor", "orchestrator-gs", "orchestrator-jacobi", "libcosim", "libcosim-pinned", "cold-start", "recorder"]
+    names = ["floor", "orchestrator-gs", "orchestrator-jacobi", "libcosim", "libcosim-pinned", "reused-run",
+             "reused-run-loop", "cold-start", "recorder"]
     times: dict[str, list[float]] = {name: [] for name in names if skip is None or not name.startswith("libcosim")}
     checks: dict[str, dict] = {}
     placements: dict[str, dict] = {}
     ref_gs = ref_jacobi = None
     rows: list[list[float]] = []
-    with tempfile.TemporaryDirectory(prefix="lpmsm-bench-") as tmp_name:
+    with tempfile.TemporaryDirectory(prefix="lpmsm-bench-") as tmp_name, Session(fmu_dir=fmu_dir) as session:
         tmp = Path(tmp_name)
+        session.run(SCENARIO, tmp / "reused")  # loads the instances the timed runs reset
 
         def check(name: str, xs: list[float], ref: list[float], ref_name: str, tolerance: float = 0.0,
                   strict: bool = True) -> None:
@@ -667,6 +669,11 @@ def run_bench(repeat: int = 5, *, memory: bool = False, fmu_dir: Path | str | No
                     check(name, xs, ref_jacobi, "orchestrator-jacobi", LIBCOSIM_TOLERANCE, strict=False)
                     times[name].append(seconds)
 
+            whole, loop, xs = run_reused(session, tmp / "reused")
+            check("reused-run", xs, ref_gs, "orchestrator-gs")
+            times["reused-run"].append(whole)
+            times["reused-run-loop"].append(loop)
+
             seconds, xs = run_cold_start(tmp / "cold", fmu_dir=fmu_dir)
             check("cold-start", xs, ref_gs, "orchestrator-gs")
             times["cold-start"].append(seconds)
@@ -680,7 +687,9 @@ def run_bench(repeat: int = 5, *, memory: bool = False, fmu_dir: Path | str | No
 
     labels = {"floor": "raw floor (fmpy pointers, GS)", "orchestrator-gs": "orchestrator Gauss-Seidel",
               "orchestrator-jacobi": "orchestrator Jacobi", "libcosim": "libcosim fixed-step, unpinned",
-              "libcosim-pinned": "libcosim fixed-step, pinned to 1 CPU", "cold-start": "cold start `lpmsm run`",
+              "libcosim-pinned": "libcosim fixed-step, pinned to 1 CPU",
+              "reused-run": "whole reused run (Session.run)", "reused-run-loop": "its master loop",
+              "cold-start": "cold start `lpmsm run`",
               "recorder": "CsvRecorder, 13 columns"}
     cases = {}
     floor_min = min(times["floor"])
@@ -719,9 +728,11 @@ def run_bench(repeat: int = 5, *, memory: bool = False, fmu_dir: Path | str | No
         "real_time_factor": sim_s / gs_min,
         "cold_start_s": cases["cold-start"]["min"],
         "recorder_us_per_row": cases["recorder"]["min"],
+        "reuse_run_s": cases["reused-run"]["min"],
+        "run_overhead_ratio": cases["reused-run"]["min"] / cases["reused-run-loop"]["min"],
         "cases": cases,
         "orchestrator_cpu_placement": {"pinned": False, "cpus": _affinity()},
-        "not_measured": {"run_overhead_ratio": "the in-process reused-run API does not exist yet (bench.run_reused)"},
+        "not_measured": {},
     }
     if skip is None:
         by = {placement: cases[name]["min"] / jacobi_min
@@ -786,5 +797,6 @@ def format_table(result: dict) -> str:
         rss = ", ".join(f"{k} {v:.1f} MB" for k, v in mem["rss_mb"].items())
         lines.append(f"memory (VmRSS after a run, recorded every {mem['record_interval']}): {rss}; "
                      f"growth {mem['growth_mb']:+.1f} MB")
-    lines.append("not measured: run_overhead_ratio (the in-process reused-run API does not exist yet)")
+    lines.append(f"reused run (Session.run, FMUs reset): {1e3 * result['reuse_run_s']:.2f} ms whole, "
+                 f"run_overhead_ratio (whole / its loop) {result['run_overhead_ratio']:.2f}")
     return "\n".join(lines)

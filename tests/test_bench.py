@@ -15,7 +15,8 @@ from lpmsm.orchestrator.master import Action
 from lpmsm.paper import bench
 
 LIBCOSIM_SKIP = bench.libcosim_unavailable()
-KEYS = ("ratio_to_floor", "us_per_fmu_step", "real_time_factor", "cold_start_s", "recorder_us_per_row")
+KEYS = ("ratio_to_floor", "us_per_fmu_step", "real_time_factor", "cold_start_s", "recorder_us_per_row", "reuse_run_s",
+        "run_overhead_ratio")
 LOOP_CASES = ("floor", "orchestrator-gs", "orchestrator-jacobi")
 
 
@@ -37,7 +38,9 @@ def test_the_json_has_the_headline_keys_as_finite_positive_numbers(result):
         assert positive(result[key]), key
     assert result["repeat"] == 2 and result["interleaved"] is True
     assert result["scenario"] == "fig7d-proposed" and result["fmu_steps_per_run"] == 1500
-    assert "run_overhead_ratio" not in result and "run_overhead_ratio" in result["not_measured"]
+    assert result["run_overhead_ratio"] == result["cases"]["reused-run"]["min"] / result["cases"]["reused-run-loop"]["min"]
+    assert result["reuse_run_s"] == result["cases"]["reused-run"]["min"] and result["run_overhead_ratio"] > 1
+    assert result["cases"]["reused-run"]["trajectory"]["bit_identical"]
     assert "memory_growth_mb" not in result  # only with --memory
 
 
@@ -135,9 +138,14 @@ def test_the_floor_refuses_what_it_does_not_write_out(setup, change, match):
         bench.floor_source(_with_plan(setup, **change(setup)))
 
 
-def test_the_reused_run_slot_is_empty(setup):
-    with pytest.raises(NotImplementedError, match="reused-run API does not exist yet"):
-        bench.run_reused(setup)
+def test_the_reused_run_resets_the_instances_it_keeps(tmp_path, fmu_dir):
+    from lpmsm.orchestrator.runner import Session
+
+    with Session(fmu_dir=fmu_dir) as session:
+        runs = [bench.run_reused(session, tmp_path / f"r{i}") for i in range(3)]
+        assert session.loaded == {"plant": 1, "controller": 1, "observer": 1}
+    assert all(whole > loop > 0 for whole, loop, _ in runs)
+    assert runs[0][2] == runs[1][2] == runs[2][2] and len(runs[0][2]) == 501
 
 
 # ----------------------------------------------------------------------------- checks
