@@ -17,7 +17,9 @@ A built FMU ``<out>/<Model>.fmu`` is stamped with the sha256 of everything it is
 built from (:func:`source_digest`) in ``<out>/<Model>.fmu.sources``: it is stale
 when that stamp differs, so one cache folder serves any install and any
 checkout.  Each build writes a temporary file and renames it into place, so
-processes building the same FMU at once never see a partial file.
+processes building the same FMU at once never see a partial file.  pythonfmu 0.7.0's
+linux64 binary is corrected in every built FMU by :mod:`lpmsm.fmus.pythonfmu_patch`
+(fmi2Discard no longer reported as terminated; no use after free at process exit).
 """
 from __future__ import annotations
 
@@ -31,10 +33,14 @@ from collections.abc import Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
 
+from lpmsm.fmus.pythonfmu_patch import patch_fmu
+
 __all__ = ["FmuSource", "BUILTIN", "fmu_path", "source_digest", "is_stale", "build", "ensure_built", "build_all"]
 
 HERE = Path(__file__).resolve().parent
 STAMP_SUFFIX = ".sources"
+#: Fixes applied to pythonfmu's linux64 binary in every built FMU (part of every FMU's digest).
+PATCH_MODULE = HERE / "pythonfmu_patch.py"
 
 
 @dataclass(frozen=True, slots=True, kw_only=True)
@@ -134,7 +140,7 @@ def fmu_path(name: str, out_dir: Path | str) -> Path:
 
 
 def source_digest(name: str) -> str:
-    """sha256 of what FMU ``name`` is built from: pythonfmu's version, module names and file contents."""
+    """sha256 of what FMU ``name`` is built from: pythonfmu's version, module names, file contents, binary patches."""
     from importlib.metadata import version
 
     src = _source(name)
@@ -142,7 +148,8 @@ def source_digest(name: str) -> str:
     shipped = [(src.script.name, src.script), *((p.name, p) for p in src.project_files),
                *((f"{m}.py", p) for m, p in src.shared.items()),
                *((f"documentation/{p.relative_to(src.documentation)}", p)
-                 for p in sorted(src.documentation.rglob("*")) if p.is_file())]
+                 for p in sorted(src.documentation.rglob("*")) if p.is_file()),
+               ("binary patches", PATCH_MODULE)]
     for shipped_as, path in shipped:
         data = path.read_bytes()
         h.update(f"{shipped_as}\n{len(data)}\n".encode())
@@ -203,6 +210,7 @@ def build(name: str, out_dir: Path | str) -> Path:
         if proc.returncode != 0 or not Path(tmp).stat().st_size:
             lines = (proc.stderr or proc.stdout).strip().splitlines() or ["no output"]
             raise RuntimeError(f"building FMU {name!r} ({src.script.name}) failed: {lines[-1]}")
+        patch_fmu(tmp, src.model)
         os.replace(tmp, target)
         _write_atomic(_stamp(target), digest + "\n")
     finally:

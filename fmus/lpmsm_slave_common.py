@@ -34,16 +34,29 @@ observer) do alike:
   again at every step (pythonfmu cannot return an error from that callback,
   and a raise would be fmi2Fatal);
 - ``do_step(t, h)`` refuses a fixed parameter set during the run, refuses
-  ``h`` other than the model's ``Ts`` (relative tolerance :data:`STEP_RTOL`),
-  retunes the model when a tunable parameter was set since the last step,
-  refuses a non-finite input, computes the sample, and turns any refusal or
-  exception into a logged message (status error) and ``False``.
+  ``h`` that is not a whole multiple ``n Ts`` (n >= 1) of the model's ``Ts``
+  (within :data:`STEP_RTOL` of ``Ts``), retunes the model when a tunable
+  parameter was set since the last step, refuses a non-finite input, computes
+  the ``n`` samples at ``t, t + Ts, ..., t + (n-1) Ts`` with the inputs held
+  (exactly what ``n`` steps of ``Ts`` with unchanged inputs compute; the
+  outputs are those of the last sample), and turns any refusal or exception
+  into a logged message (status error) and ``False``, with the state and the
+  outputs as before the call;
+- the model description says what steps it takes, in FMI 2.0 terms
+  (:meth:`SampledSlave.to_xml`): ``canHandleVariableCommunicationStepSize =
+  false`` (FMI 2.0 has no "multiples of Ts"; with false a master keeps one
+  constant step, and does not shorten the last one), ``DefaultExperiment
+  stepSize`` = the default ``Ts``, and the vendor annotation
+  ``<Tool name="lpmsm-cosim"><CommunicationStep multipleOf="0.001"
+  parameter="Ts"/></Tool>`` (:data:`STEP_ANNOTATION_TOOL`): every step must be a
+  whole multiple of the parameter ``Ts``, whose default is ``multipleOf``.
 
 The plant's step is its own (it checks its own clock and takes partial steps
 of any length), on :class:`GuardedSlave`.
 """
 from __future__ import annotations
 
+import copy
 import math
 from abc import abstractmethod
 from operator import attrgetter
@@ -51,10 +64,22 @@ from operator import attrgetter
 from pythonfmu import Fmi2Causality, Fmi2Slave, Fmi2Variability
 from pythonfmu.enums import Fmi2Status
 
-__all__ = ["STEP_RTOL", "GuardedSlave", "SampledSlave"]
+__all__ = ["STEP_RTOL", "STEP_ANNOTATION_TOOL", "GuardedSlave", "SampledSlave", "samples_in"]
 
-#: Relative tolerance [1] of the check ``|h - Ts| <= STEP_RTOL * Ts`` on the communication step.
+#: Tolerance [1] of the check ``|h - n Ts| <= STEP_RTOL * Ts`` on the communication step.
 STEP_RTOL = 1e-6
+#: ``name`` of the vendor annotation ``<Tool>`` that declares the step rule (read by lpmsm's ``check``).
+STEP_ANNOTATION_TOOL = "lpmsm-cosim"
+
+
+def samples_in(step_size: float, Ts: float) -> int | None:
+    """Number ``n >= 1`` of sample periods ``Ts`` in ``step_size`` (both in s), or None if not a whole multiple.
+
+    The step is accepted when ``|step_size - n Ts| <= STEP_RTOL * Ts``, so a master that
+    computes its steps as differences of float time points (fmpy) is not refused for rounding.
+    """
+    n = round(step_size / Ts) if math.isfinite(step_size) else 0
+    return n if n >= 1 and abs(step_size - n * Ts) <= STEP_RTOL * Ts else None
 
 
 def _values_getter(names: tuple[str, ...]):
@@ -188,15 +213,59 @@ class SampledSlave(GuardedSlave):
             if reason is not None:
                 return self._fail(f"{reason} (at t={current_time!r} s)")
             Ts = self._model.params.Ts
-            if abs(step_size - Ts) > STEP_RTOL * Ts:
-                return self._fail(f"communication step {step_size!r} s at t={current_time!r} s differs from "
-                                  f"the sample period Ts={Ts!r} s the filters are discretized for")
+            n = samples_in(step_size, Ts)
+            if n is None:
+                return self._fail(f"communication step {step_size!r} s at t={current_time!r} s is not a whole "
+                                  f"multiple of the sample period Ts={Ts!r} s the filters are discretized for")
             if self._tunables_changed():
                 self._model.retune(self._params())
                 self._tunables_applied()
-            reason = self._sample(commit=True)
+            if n == 1:
+                reason = self._sample(commit=True)
+            else:
+                reason = self._samples(n)
             if reason is not None:
                 return self._fail(f"{reason} at t={current_time!r} s")
             return True
         except Exception as exc:
             return self._fail(f"{type(exc).__name__}: {exc} at t={current_time!r} s")
+
+    def _samples(self, n: int) -> str | None:
+        """Compute ``n`` samples with the inputs held; on a refusal restore the model and outputs, return the reason."""
+        model = copy.deepcopy(self._model)
+        outputs = {name: getattr(self, name) for name in self._output_names()}
+        reason, done = None, False
+        try:
+            for _ in range(n):
+                reason = self._sample(commit=True)
+                if reason is not None:
+                    break
+            else:
+                done = True
+        finally:
+            if not done:  # refused, or an exception: as if the step had not been asked
+                self._model = model
+                for name, value in outputs.items():
+                    setattr(self, name, value)
+        return reason
+
+    def _output_names(self) -> tuple[str, ...]:
+        return tuple(v.name for v in self.vars.values() if v.causality == Fmi2Causality.output)
+
+    def to_xml(self, model_options=None):
+        """Model description declaring the step rule (whole multiples of ``Ts``) in FMI 2.0 terms.
+
+        ``canHandleVariableCommunicationStepSize="false"`` and the vendor annotation
+        ``<Tool name="lpmsm-cosim"><CommunicationStep multipleOf=<default Ts> parameter="Ts"/>``,
+        placed where FMI 2.0 puts ``VendorAnnotations`` (after ``DefaultExperiment``).
+        """
+        from xml.etree.ElementTree import Element, SubElement
+
+        root = super().to_xml({} if model_options is None else model_options)
+        root.find("CoSimulation").set("canHandleVariableCommunicationStepSize", "false")
+        annotations = Element("VendorAnnotations")
+        tool = SubElement(annotations, "Tool", name=STEP_ANNOTATION_TOOL)
+        SubElement(tool, "CommunicationStep", multipleOf=repr(float(self.Ts)), parameter="Ts")
+        children = list(root)
+        root.insert(children.index(root.find("ModelVariables")), annotations)
+        return root

@@ -26,6 +26,7 @@ import shutil
 import tempfile
 from collections import deque
 from dataclasses import dataclass
+from fractions import Fraction
 from functools import partial
 from pathlib import Path
 from typing import Any, Sequence
@@ -64,7 +65,14 @@ class VariableInfo:
 
 @dataclass(frozen=True, slots=True, kw_only=True)
 class FmuInfo:
-    """What the master needs of a model description, plus the file's checksum."""
+    """What the master needs of a model description, plus the file's checksum.
+
+    ``step_multiple_of`` (seconds) and ``step_parameter``: the FMU takes only communication
+    steps that are whole multiples of the parameter ``step_parameter`` (default value
+    ``step_multiple_of``), from the vendor annotation ``<Tool name="lpmsm-cosim">
+    <CommunicationStep multipleOf=... parameter=.../>`` (:func:`_step_annotation`); None when
+    the model description has none.
+    """
 
     path: Path
     fmi_version: str
@@ -77,6 +85,8 @@ class FmuInfo:
     can_handle_variable_step: bool
     only_once_per_process: bool
     needs_execution_tool: bool
+    step_multiple_of: Fraction | None = None
+    step_parameter: str | None = None
 
     def inputs(self) -> list[str]:
         return [v.name for v in self.variables.values() if v.causality == "input"]
@@ -108,6 +118,31 @@ def _fmi_version(path: Path) -> str | None:
             return ET.fromstring(zf.read("modelDescription.xml")).get("fmiVersion")
     except (OSError, KeyError, zipfile.BadZipFile, ET.ParseError):
         return None
+
+
+#: ``name`` of the vendor annotation tool whose ``CommunicationStep`` declares the step rule.
+STEP_ANNOTATION_TOOL = "lpmsm-cosim"
+
+
+def _step_annotation(path: Path) -> tuple[Fraction | None, str | None]:
+    """``(multipleOf, parameter)`` of the FMU's ``CommunicationStep`` vendor annotation, or (None, None)."""
+    import xml.etree.ElementTree as ET
+    import zipfile
+
+    try:
+        with zipfile.ZipFile(path) as zf:
+            root = ET.fromstring(zf.read("modelDescription.xml"))
+    except (OSError, KeyError, zipfile.BadZipFile, ET.ParseError):
+        return None, None
+    for tool in root.iterfind("VendorAnnotations/Tool"):
+        step = tool.find("CommunicationStep") if tool.get("name") == STEP_ANNOTATION_TOOL else None
+        if step is not None:
+            try:
+                multiple = Fraction(step.get("multipleOf", ""))
+            except (ValueError, ZeroDivisionError):
+                return None, None
+            return (multiple if multiple > 0 else None), step.get("parameter") or None
+    return None, None
 
 
 def describe(path: Path | str, *, name: str = "") -> FmuInfo:
@@ -152,12 +187,14 @@ def describe(path: Path | str, *, name: str = "") -> FmuInfo:
                                          start=v.start, unit=unit or None, description=v.description or "",
                                          depends_on=deps.get(v.name) if v.causality == "output" else None)
     cs = md.coSimulation
+    multiple_of, step_parameter = _step_annotation(path)
     return FmuInfo(path=path.resolve(), fmi_version=md.fmiVersion, model_name=md.modelName or "",
                    guid=md.guid or "", model_identifier=cs.modelIdentifier, generation_tool=md.generationTool or "",
                    sha256=_sha256(path), variables=variables,
                    can_handle_variable_step=bool(cs.canHandleVariableCommunicationStepSize),
                    only_once_per_process=bool(cs.canBeInstantiatedOnlyOncePerProcess),
-                   needs_execution_tool=bool(cs.needsExecutionTool))
+                   needs_execution_tool=bool(cs.needsExecutionTool),
+                   step_multiple_of=multiple_of, step_parameter=step_parameter)
 
 
 # ----------------------------------------------------------------------------- the adapter
@@ -231,6 +268,28 @@ def _decode(kind: str, value: Any) -> Any:
     if kind == "boolean":
         return bool(value)
     return value
+
+
+def _release_pythonfmu_state(fmu) -> None:
+    """Release the interpreter state of a pythonfmu library before its instance is freed.
+
+    pythonfmu's wrapper (0.7.0) keeps a static ``shared_ptr`` that its exit-time destructor
+    function releases a second time after the C++ exit handlers freed it, corrupting the
+    heap of any process that exits with the library loaded (fmpy's ``dlclose`` leaves the
+    first copy of each library loaded): an abort at exit ("corrupted double-linked list")
+    in a run of many instantiations.  ``finalizePythonInterpreter``, the function that
+    destructor calls, empties the pointer; called here, at every free, the exit handlers
+    find it empty and there is nothing to release twice.  In a Python host it only deletes
+    the wrapper's small state object (the interpreter is the host's; the next instance
+    makes a new one).  The project's own FMUs carry a corrected binary
+    (``lpmsm.fmus.pythonfmu_patch``); this keeps the engine immune for other pythonfmu FMUs.
+    """
+    dll = getattr(fmu, "dll", None)
+    release = getattr(dll, "finalizePythonInterpreter", None) if dll is not None else None
+    if release is not None:
+        release.restype = None
+        release.argtypes = []
+        release()
 
 
 class FmuUnit:
@@ -341,6 +400,7 @@ class FmuUnit:
                 fmu.terminate()
             except Exception:  # noqa: BLE001 - cleanup after a failed run must not mask the first error
                 pass
+            _release_pythonfmu_state(fmu)
             try:
                 fmu.freeInstance()
             except Exception:  # noqa: BLE001

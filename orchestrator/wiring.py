@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from fractions import Fraction
 from pathlib import Path
 
 from lpmsm.orchestrator.errors import ScenarioError, TimingError, suggest
@@ -238,6 +239,7 @@ def _timing(scenario: Scenario, infos: dict[str, FmuInfo], problems: Problems):
                                       f"steps of {name} ({fmt_seconds(scenario.fmu(name).step)}), and {name} cannot "
                                       "shorten its last step (canHandleVariableCommunicationStepSize is false)",
                          timing=True)
+    _step_multiples(scenario, infos, problems)
     for e in scenario.events:
         try:
             events[e.label] = to_ticks(e.at, base, what=f"time of event {e.label}")
@@ -266,3 +268,25 @@ def _timing(scenario: Scenario, infos: dict[str, FmuInfo], problems: Problems):
         problems.add(("stop_time",), f"{stop} ticks of {fmt_seconds(base)} exceed the exact range of the time stamps",
                      timing=True)
     return base, stop, steps, delays, events, record_every
+
+
+def _step_multiples(scenario: Scenario, infos: dict[str, FmuInfo], problems: Problems) -> None:
+    """Each FMU that declares a step rule (``FmuInfo.step_multiple_of``) gets a whole multiple of it.
+
+    The period is the start value the scenario gives the rule's parameter (e.g. ``Ts``),
+    else the annotation's default.
+    """
+    for spec in scenario.fmus:
+        info = infos.get(spec.name)
+        if info is None or info.step_multiple_of is None:
+            continue
+        period, source = info.step_multiple_of, "its default"
+        given = dict(spec.start).get(info.step_parameter) if info.step_parameter else None
+        if isinstance(given, (int, float)) and not isinstance(given, bool) and math.isfinite(given) and given > 0:
+            period, source = Fraction(repr(float(given))), "its start value"
+        if spec.step % period:
+            what = info.step_parameter or "its sample period"
+            problems.add(("fmus", spec.name, "step"),
+                         f"step of {spec.name} ({fmt_seconds(spec.step)}) is not a whole multiple of {what} = "
+                         f"{fmt_seconds(period)} ({source}); the FMU takes only steps n*{what} (its model "
+                         "description's CommunicationStep annotation)", timing=True)

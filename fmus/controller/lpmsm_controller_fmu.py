@@ -13,8 +13,9 @@ computes that sample's outputs and holds them over ``[t, t+h]``; with a
 Gauss-Seidel master (controller -> observer -> plant) there is no extra delay.
 After ``exit_initialization_mode`` the outputs already hold the first sample's
 values for the initial inputs (a preview that does not advance the state).
-``h`` must equal the parameter ``Ts`` (relative tolerance 1e-6): the filters
-are discretized for ``Ts``, a different step is refused with a logged reason
+``h`` must be a whole multiple ``n Ts`` of the parameter ``Ts`` (within 1e-6 ``Ts``):
+``n`` samples are computed with the inputs held, as ``n`` steps of ``Ts`` would; the
+filters are discretized for ``Ts``, another step is refused with a logged reason
 and fmi2Discard rather than silently re-discretized.
 """
 from __future__ import annotations
@@ -39,7 +40,7 @@ _REAL_PARAMETERS = (
     ("Kt", "force constant [N/A]", Fmi2Variability.tunable),
     ("Kx", "position sensing factor [V/m] (1 cm = 1 V)", Fmi2Variability.tunable),
     ("Kv", "velocity sensing factor after Kx [s] (sensed velocity Kx*Kv*v volts)", Fmi2Variability.tunable),
-    ("Ts", "sample period [s]; must equal the communication step", Fmi2Variability.fixed),
+    ("Ts", "sample period [s]; every communication step is a whole multiple of it", Fmi2Variability.fixed),
     ("w", "robust compensation weight w of w(s) = w/(1+tau s) [1], used by the adapted feedforward (eq. 36-37)",
      Fmi2Variability.tunable),
 )

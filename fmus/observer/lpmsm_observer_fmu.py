@@ -10,8 +10,10 @@ computes that sample's outputs (the observer equation and the compensation of
 the same sample are solved together exactly) and holds them over ``[t, t+h]``.
 After ``exit_initialization_mode`` the outputs already hold the first sample's
 values for the initial inputs (a preview that does not advance the state).
-``h`` must equal the parameter ``Ts`` (relative tolerance 1e-6); another step
-is refused with a logged reason and fmi2Discard.
+``h`` must be a whole multiple ``n Ts`` of the parameter ``Ts`` (within 1e-6 ``Ts``):
+``n`` samples are computed with the inputs held, as ``n`` steps of ``Ts`` would; the
+filters are discretized for ``Ts``, another step is refused with a logged reason
+and fmi2Discard rather than silently re-discretized.
 """
 from __future__ import annotations
 
@@ -33,7 +35,7 @@ _PARAMETERS = (
     ("Kt", Real, "nominal force constant [N/A]", _FIXED),
     ("tau", Real, "time constant of the realizable differentiator s/(1+tau s), of G_sc and of w(s) [s]", _FIXED),
     ("w", Real, "compensation weight w of w(s) = w/(1+tau s) [1], in [0, 1]", _TUNABLE),
-    ("Ts", Real, "sample period [s]; must equal the communication step", _FIXED),
+    ("Ts", Real, "sample period [s]; every communication step is a whole multiple of it", _FIXED),
     ("use_gsc", Boolean, "signal conditioning G_sc(s) = 1/(1+tau s) on (false: G_sc = 1 everywhere)", _FIXED),
     ("gsc_placement", Integer, "where G_sc acts: 0 = observer command branch (compensation and identifier, "
      "eq. 38), 1 = identifier signal only", _FIXED),

@@ -141,7 +141,8 @@ def test_output_is_the_sample_of_the_inputs_set_before_the_step(controller_fmu):
 @pytest.mark.parametrize("start, at, event, h, expected", [
     ({}, 2, {"x": math.nan}, TS, "input x is not finite (nan) at t=0.002 s"),
     ({}, 2, {"dM_hat": math.inf}, TS, "input dM_hat is not finite (inf)"),
-    ({}, 2, {}, 2e-3, "communication step 0.002 s at t=0.002 s differs from the sample period Ts=0.001 s"),
+    ({}, 2, {}, 2.5e-3, "communication step 0.0025 s at t=0.002 s is not a whole multiple of the sample "
+     "period Ts=0.001 s"),
     ({}, 2, {"Kvp": -1.0}, TS, "Kvp=-1.0 must be a positive finite number"),
     ({"adapt_ffc": True}, 2, {"dM_hat": -20.0}, TS,
      "adapted equivalent mass M_eq = M + (1-w) dM_hat = -5.45 kg is not positive"),

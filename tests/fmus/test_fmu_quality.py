@@ -16,6 +16,7 @@ from fmpy import read_model_description
 from fmpy.validation import validate_fmu
 
 from fmpy_slave import Slave
+from fmu_variants import needs_valgrind, unpatched
 
 NAMES = ["plant", "controller", "observer"]
 
@@ -55,7 +56,8 @@ def test_model_description_and_documentation(fmu):
     assert md.author and md.version and md.description
     de = md.defaultExperiment
     assert de is not None and float(de.stopTime) > 0 and float(de.stepSize) > 0
-    assert md.coSimulation.canHandleVariableCommunicationStepSize
+    # the plant takes any step; the sampled FMUs take whole multiples of Ts, declared in FMI 2.0 terms
+    assert md.coSimulation.canHandleVariableCommunicationStepSize == (md.modelName == "LpmsmPlant")
     for v in md.modelVariables:
         assert v.description, f"{v.name} has no description"
         if v.type == "Real":   # the unit in brackets, e.g. [m/s] or [-] (pythonfmu has no unit attribute)
@@ -193,34 +195,62 @@ def _libpython() -> Path:
     return lib
 
 
-def test_runs_in_a_non_python_host(fmu, c_host, isolated_site, tmp_path):
-    """A C program loads the FMU's shared library with libpython preloaded (docs/fmus.md), steps it,
-    gets the same outputs as fmpy, and exits cleanly (no crash when the embedded interpreter ends)."""
+def _c_host_run(c_host: Path, fmu: Path, isolated_site: Path, where: Path, *, wrapper=()) -> tuple[int, str, list]:
+    """Extract ``fmu`` into ``where``, run the C host on it with stdout and stderr sent to regular files.
+
+    Returns the exit code, the stderr text and the outputs printed (floats).
+    """
     md = read_model_description(str(fmu))
     h, n, drive = _step_size(md), 10, _inputs(md, 1e-3)
     with zipfile.ZipFile(fmu) as z:
-        z.extractall(tmp_path)
+        z.extractall(where)
     vr = {v.name: v.valueReference for v in md.modelVariables}
-    outs = _outputs(md)
-    lib = tmp_path / "binaries" / "linux64" / f"{md.coSimulation.modelIdentifier}.so"
+    lib = where / "binaries" / "linux64" / f"{md.coSimulation.modelIdentifier}.so"
     env = {"PATH": "/usr/bin:/bin", "LD_PRELOAD": str(_libpython()), "PYTHONHOME": sys.base_prefix,
            "PYTHONPATH": str(isolated_site),
            "PYTHONNOUSERSITE": "1"}
-    proc = subprocess.run(
-        [str(c_host), str(lib), md.guid, (tmp_path / "resources").as_uri(), repr(h), str(n),
-         ",".join(f"{vr[k]}={v!r}" for k, v in drive.items()), ",".join(str(vr[o]) for o in outs)],
-        capture_output=True, text=True, timeout=120, env=env)
-    assert proc.returncode == 0, f"exit {proc.returncode}: {proc.stderr[-1500:]}"
-    got = [float(line) for line in proc.stdout.split()]
+    out, err = where / "stdout.txt", where / "stderr.txt"
+    with open(out, "w") as fo, open(err, "w") as fe:
+        code = subprocess.run(
+            [*wrapper, str(c_host), str(lib), md.guid, (where / "resources").as_uri(), repr(h), str(n),
+             ",".join(f"{vr[k]}={v!r}" for k, v in drive.items()), ",".join(str(vr[o]) for o in _outputs(md))],
+            stdout=fo, stderr=fe, timeout=600, env=env).returncode
+    return code, err.read_text(), [float(line) for line in out.read_text().split()]
+
+
+def test_runs_in_a_non_python_host(fmu, c_host, isolated_site, tmp_path):
+    """A C program loads the FMU's shared library with libpython preloaded (docs/fmus.md), steps it,
+    gets the same outputs as fmpy, and exits cleanly (no crash when the embedded interpreter ends),
+    with its output going to regular files, ten times from extraction folders of different lengths
+    (the plant used to abort at exit for some: "free(): corrupted unsorted chunks", exit 134)."""
+    md = read_model_description(str(fmu))
+    h, n, drive = _step_size(md), 10, _inputs(md, 1e-3)
     ref = Slave(fmu, name="reference")
     try:
         for k in range(n):
             ref.set(**drive)
             ref.step(k * h, h)
-        expected = ref.get(*outs)
+        expected = ref.get(*_outputs(md))
     finally:
         ref.close()
-    assert got == expected
+    for k in range(10):
+        code, err, got = _c_host_run(c_host, fmu, isolated_site, tmp_path / f"run{k}{'x' * (7 * k)}")
+        assert code == 0, f"run {k}: exit {code}: {err[-1500:]}"
+        assert got == expected
+
+
+@needs_valgrind
+def test_a_non_python_host_reads_no_freed_memory_at_exit(controller_fmu, c_host, isolated_site, tmp_path):
+    """Under valgrind: pythonfmu's exit-time release of freed memory (``finalizePythonInterpreter``,
+    lpmsm.fmus.pythonfmu_patch) is gone from the built FMU; the unpatched binary still shows it."""
+
+    for fmu, name, present in ((controller_fmu, "patched", False),
+                               (unpatched(controller_fmu, tmp_path / "TwoDofController.fmu"), "unpatched", True)):
+        log = tmp_path / f"{name}.valgrind"
+        code, err, _ = _c_host_run(c_host, fmu, isolated_site, tmp_path / name,
+                                   wrapper=("valgrind", f"--log-file={log}", "--num-callers=8"))
+        assert code == 0, err[-1500:]
+        assert ("finalizePythonInterpreter" in log.read_text()) == present, name
 
 
 # -- errors become logged messages and fmi2Discard, never a silent fmi2Fatal (plant) ----------

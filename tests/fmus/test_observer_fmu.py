@@ -212,7 +212,8 @@ def test_identifier_equation_is_exact_with_gsc(controller_fmu, observer_fmu):
 @pytest.mark.parametrize("start, at, event, h, expected", [
     ({}, 2, {"v": math.nan}, TS, "input v is not finite (nan) at t=0.002 s"),
     ({}, 2, {"iq_c": -math.inf}, TS, "input iq_c is not finite (-inf)"),
-    ({}, 2, {}, 5e-4, "communication step 0.0005 s at t=0.002 s differs from the sample period Ts=0.001 s"),
+    ({}, 2, {}, 5e-4, "communication step 0.0005 s at t=0.002 s is not a whole multiple of the sample "
+     "period Ts=0.001 s"),
     ({}, 2, {"w": 2.0}, TS, "w=2.0 must lie in [0, 1]"),
     ({"identify": 3, "gsc_placement": 2, "lam": 0.0}, 0, {}, TS,
      "initialization failed: invalid observer parameters: lam=0.0 must lie in (0, 1]; gsc_placement=2 must be 0 "
