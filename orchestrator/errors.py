@@ -5,7 +5,7 @@ simulation time, status) and what was expected.
 """
 from __future__ import annotations
 
-__all__ = ["CosimError", "ScenarioError", "FmuError", "TimingError", "suggest"]
+__all__ = ["CosimError", "ScenarioError", "FmuError", "TimingError", "suggest", "short"]
 
 
 class CosimError(Exception):
@@ -46,3 +46,25 @@ def suggest(word: str, candidates, *, n: int = 3) -> str:
 
     close = difflib.get_close_matches(word, list(candidates), n=n, cutoff=0.6)
     return f"; did you mean {', '.join(repr(c) for c in close)}?" if close else ""
+
+
+SHORT_TEXT = 60
+"""Longest repr of a value a message quotes whole (:func:`short`)."""
+
+
+def short(value) -> str:
+    """The repr of ``value`` for a message, kept short: an integer of more than 15 digits in
+    scientific form (``1.00000e+300``, never converted to text digit by digit), any other
+    repr longer than :data:`SHORT_TEXT` characters cut there (``'aaaa...``)."""
+    import math
+
+    if isinstance(value, int) and not isinstance(value, bool) and abs(value) >= 10**15:
+        exponent = math.floor(math.log10(abs(value)))
+        exponent -= abs(value) < 10**exponent  # log10 rounds up just below a power of ten
+        digits = str(abs(value) // 10 ** (exponent - 5))  # the six leading digits
+        return f"{'-' if value < 0 else ''}{digits[0]}.{digits[1:]}e+{exponent}"
+    try:
+        text = repr(value)
+    except ValueError:  # an integer beyond Python's digit limit inside a list or mapping
+        return f"a {type(value).__name__} holding a huge integer"
+    return text if len(text) <= SHORT_TEXT else text[:SHORT_TEXT] + "..."

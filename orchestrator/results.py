@@ -32,7 +32,7 @@ import yaml
 
 from lpmsm.orchestrator.errors import CosimError
 
-__all__ = ["CsvRecorder", "Result", "load_result", "write_json", "write_scenario"]
+__all__ = ["CsvRecorder", "Result", "load_result", "write_json", "write_refusal", "write_scenario"]
 
 SIGNALS = "signals.csv"
 RUN = "run.json"
@@ -77,6 +77,28 @@ def write_json(path: Path, data: dict) -> None:
     tmp = path.with_suffix(path.suffix + ".tmp")
     tmp.write_text(json.dumps(_jsonable(data), indent=2) + "\n", encoding="utf-8")
     tmp.replace(path)
+
+
+def write_refusal(out: Path, meta: dict) -> bool:
+    """Write ``run.json`` saying why a scenario was refused, where that touches no earlier results.
+
+    Only into a folder that does not exist yet, is empty, or holds nothing but the ``run.json``
+    of an earlier refusal: the folder of an earlier run is left as it was.  Returns whether
+    ``run.json`` was written (a folder that cannot be created is not: the refusal is the error
+    the user sees).
+    """
+    try:
+        if out.exists():
+            entries = [e.name for e in out.iterdir()] if out.is_dir() else None
+            if entries is None or any(e != RUN for e in entries):
+                return False
+            if entries and json.loads((out / RUN).read_text(encoding="utf-8")).get("status") != "invalid":
+                return False
+        out.mkdir(parents=True, exist_ok=True)
+        write_json(out / RUN, meta)
+    except (OSError, ValueError, AttributeError):  # unreadable, not JSON, not a JSON object
+        return False
+    return True
 
 
 def write_scenario(path: Path, resolved: dict | None) -> None:

@@ -21,7 +21,8 @@ from lpmsm.orchestrator import plugins
 from lpmsm.orchestrator.errors import CosimError, ScenarioError
 from lpmsm.orchestrator.fmu_unit import FmuInfo, FmuUnit, describe
 from lpmsm.orchestrator.master import Master, RunStats
-from lpmsm.orchestrator.results import METRICS, RUN, SCENARIO, SIGNALS, CsvRecorder, load_result, write_json, write_scenario
+from lpmsm.orchestrator.results import (METRICS, RUN, SCENARIO, SIGNALS, CsvRecorder, load_result, write_json,
+                                        write_refusal, write_scenario)
 from lpmsm.orchestrator.scenario import Scenario
 from lpmsm.orchestrator.scenario_parse import load_scenario
 from lpmsm.orchestrator.timebase import fmt_seconds
@@ -112,7 +113,8 @@ def run_scenario(scenario: Scenario | Path | str, out_dir: Path | str | None = N
     ------
     ScenarioError
         Before anything runs, for an invalid scenario (``run.json`` in an explicit ``out_dir``
-        then says ``invalid`` with the problems).
+        then says ``invalid`` with the problems, unless ``out_dir`` holds an earlier run's
+        results, which are left untouched: :func:`~lpmsm.orchestrator.results.write_refusal`).
     FmuError
         When an FMU fails; the results directory then holds the rows recorded so far and
         ``run.json`` says ``incomplete`` with the error.
@@ -120,10 +122,9 @@ def run_scenario(scenario: Scenario | Path | str, out_dir: Path | str | None = N
     try:
         setup = prepare(scenario, overrides=overrides, fmu_dir=fmu_dir)
     except CosimError as exc:
-        if out_dir is not None:  # say in the results directory why nothing ran
-            Path(out_dir).mkdir(parents=True, exist_ok=True)
-            write_json(Path(out_dir) / RUN, {"status": "invalid", "error": str(exc).splitlines(),
-                                             "orchestrator_version": version()})
+        if out_dir is not None:  # say in a new results directory why nothing ran; an earlier run's stays as it was
+            write_refusal(Path(out_dir), {"status": "invalid", "error": str(exc).splitlines(),
+                                          "orchestrator_version": version()})
         raise
     scn = setup.scenario
     out = Path(out_dir) if out_dir is not None else Path("results") / scn.name

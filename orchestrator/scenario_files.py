@@ -40,20 +40,79 @@ _Loader.add_implicit_resolver(
 
 
 def read_yaml(path: Path) -> Any:
-    """Parse one YAML file; a syntax error becomes a one-line :class:`ScenarioError`."""
+    """Parse one YAML file (UTF-8, every mapping key once).
+
+    Raises
+    ------
+    ScenarioError
+        One line for a file that cannot be read, is not UTF-8 (naming the byte and its
+        offset) or is not valid YAML; one line per key given twice in the same mapping.
+    """
     try:
-        text = path.read_text(encoding="utf-8")
+        raw = path.read_bytes()
     except FileNotFoundError:
         raise ScenarioError(f"{path}: scenario file not found") from None
     except OSError as exc:
         raise ScenarioError(f"{path}: cannot read scenario file ({exc.strerror})") from None
+    text = decode_utf8(raw, path)
+    loader = _Loader(text)
     try:
-        return yaml.load(text, Loader=_Loader)
+        node = loader.get_single_node()
+        if node is None:
+            return None
+        duplicates = list(_duplicate_keys(node, (), set()))
+        if duplicates:
+            lines = [f"{path}: {'.'.join(key)}: duplicate key, set at line {first} and again at line {again}; "
+                     "give each key once" for key, first, again in duplicates]
+            raise ScenarioError("\n".join(lines), problems=lines)
+        return loader.construct_document(node)
     except yaml.YAMLError as exc:
         mark = getattr(exc, "problem_mark", None)
         where = f" at line {mark.line + 1}, column {mark.column + 1}" if mark else ""
         problem = getattr(exc, "problem", None) or str(exc).splitlines()[0]
         raise ScenarioError(f"{path}: invalid YAML{where}: {problem}") from None
+    except ValueError as exc:  # an integer literal beyond Python's digit limit
+        if isinstance(exc, ScenarioError):
+            raise
+        raise ScenarioError(f"{path}: invalid YAML: {str(exc).splitlines()[0]}") from None
+    except RecursionError:
+        raise ScenarioError(f"{path}: invalid YAML: nested too deeply") from None
+    finally:
+        loader.dispose()
+
+
+def decode_utf8(raw: bytes, path: Path) -> str:
+    """``raw`` decoded as UTF-8; else a one-line :class:`ScenarioError` naming the first bad byte and its offset."""
+    try:
+        return raw.decode("utf-8")
+    except UnicodeDecodeError as exc:
+        line = raw.count(b"\n", 0, exc.start) + 1
+        raise ScenarioError(f"{path}: not UTF-8 text: byte 0x{raw[exc.start]:02x} at offset {exc.start} "
+                            f"(line {line}) cannot be decoded; save the file as UTF-8") from None
+
+
+_MERGE = "tag:yaml.org,2002:merge"
+
+
+def _duplicate_keys(node: yaml.Node, path: KeyPath, seen: set[int]):
+    """Yield (key path, first line, repeated line) for every key given twice in one mapping of ``node``'s tree."""
+    if id(node) in seen:  # an alias: its node was walked where the anchor is
+        return
+    seen.add(id(node))
+    if isinstance(node, yaml.MappingNode):
+        lines: dict[tuple[str, str], int] = {}
+        for key, value in node.value:
+            if key.tag == _MERGE or not isinstance(key, yaml.ScalarNode):
+                continue
+            sub = (*path, key.value)
+            line = key.start_mark.line + 1
+            if (key.tag, key.value) in lines:
+                yield sub, lines[key.tag, key.value], line
+            lines.setdefault((key.tag, key.value), line)
+            yield from _duplicate_keys(value, sub, seen)
+    elif isinstance(node, yaml.SequenceNode):
+        for i, item in enumerate(node.value):
+            yield from _duplicate_keys(item, (*path, str(i)), seen)
 
 
 def merge(base: Any, over: Any) -> Any:

@@ -9,12 +9,14 @@ naming the file that set the key and the key path.
 """
 from __future__ import annotations
 
+import math
+import re
 from fractions import Fraction
 from pathlib import Path
 from typing import Any, Iterable
 
 from lpmsm.orchestrator import plugins
-from lpmsm.orchestrator.errors import ScenarioError, suggest
+from lpmsm.orchestrator.errors import ScenarioError, short, suggest
 from lpmsm.orchestrator.problems import KeyPath, Origins, Problems
 from lpmsm.orchestrator.scenario import (ALGORITHMS, METRIC_KINDS, Connection, Constant, CsvSignal, EventSpec, FmuSpec,
                                    InputSpec, MasterSpec, MetricSpec, Ramp, RecordSpec, Scenario, Sine, Step, Table,
@@ -43,6 +45,8 @@ EVENT_KEYS = ("at", "set", "value")
 RECORD_KEYS = ("interval", "variables")
 METRIC_KEYS = ("kind", "signal", "target", "start", "stop", "unit")
 INTERPOLATIONS = ("linear", "hold")
+RUN_NAME = re.compile(r"[^\W_][\w.+-]{0,99}")
+"""A run ``name``: one safe path component (it names the folder ``results/<name>``)."""
 
 
 def load_scenario(path: Path | str, overrides: Iterable[str] = ()) -> Scenario:
@@ -85,22 +89,36 @@ def _keys(node: Any, path: KeyPath, allowed: Iterable[str], problems: Problems, 
 
 
 def _kind(value: Any) -> str:
-    return "nothing" if value is None else f"{type(value).__name__} {value!r}"
+    return "nothing" if value is None else f"{type(value).__name__} {short(value)}"
+
+
+def _finite(value: int | float) -> bool:
+    """Whether a number is finite as a float (an integer beyond the float range is not)."""
+    try:
+        return math.isfinite(value)
+    except OverflowError:
+        return False
 
 
 def _number(node: dict, key: str, path: KeyPath, problems: Problems, default: float | None = None) -> float | None:
     if key not in node:
         return default
     value = node[key]
-    if isinstance(value, bool) or not isinstance(value, (int, float)):
-        if isinstance(value, str):
-            try:
-                return float(value)
-            except ValueError:
-                pass
+    number = None
+    if isinstance(value, (int, float)) and not isinstance(value, bool):
+        number = value
+    elif isinstance(value, str):
+        try:
+            number = float(value)
+        except ValueError:
+            pass
+    if number is None:
         problems.add((*path, key), f"expected a number, got {_kind(value)}")
         return default
-    return float(value)
+    if not _finite(number):
+        problems.add((*path, key), f"expected a finite number, got {_kind(value)}")
+        return default
+    return float(number)
 
 
 def _time(node: dict, key: str, path: KeyPath, problems: Problems, default: Fraction | None = None, *,
@@ -124,6 +142,9 @@ def _varref(text: Any, path: KeyPath, problems: Problems) -> VarRef | None:
 
 
 def _scalar(value: Any, path: KeyPath, problems: Problems) -> object:
+    if isinstance(value, (int, float)) and not isinstance(value, bool) and not _finite(value):
+        problems.add(path, f"expected a finite number, got {_kind(value)}")
+        return None
     if isinstance(value, (bool, int, float, str)):
         return value
     problems.add(path, f"expected a number, boolean or string, got {_kind(value)}")
@@ -134,27 +155,29 @@ def _build(data: dict, source: Path, files: dict[KeyPath, Path], overrides: Iter
     problems = Problems()
     data, options = apply_overrides(data, overrides, problems)
     origins = Origins(files=files, options=options)
+    if not data:
+        problems.add((), "empty scenario: expected a mapping with at least stop_time and fmus")
+        problems.raise_if_any(origins)
     _keys(data, (), TOP_KEYS, problems, required=("stop_time", "fmus"))
-    name = data.get("name", source.stem)
-    if not isinstance(name, str):
-        problems.add(("name",), f"expected a string, got {_kind(name)}")
-        name = source.stem
+    name = _name(data, source, problems)
     description = data.get("description", "")
     if not isinstance(description, str):
         problems.add(("description",), f"expected a string, got {_kind(description)}")
         description = ""
     stop = _time(data, "stop_time", (), problems, Fraction(0), positive=True)
 
-    fmus = _fmus(data.get("fmus", {}), source, problems)
+    fmus = _fmus(data["fmus"], source, problems) if "fmus" in data else []
+    # the instance names as written; without a valid fmus mapping, names are not checked (one problem, not one per use)
+    given = [str(n) for n in data["fmus"]] if isinstance(data.get("fmus"), dict) and data["fmus"] else None
     names = [f.name for f in fmus]
-    master = _master(data.get("master", {}), names, problems)
+    master = _master(data.get("master", {}), given, problems)
     connections = _connections(data.get("connections", {}), problems)
     inputs = _inputs(data.get("inputs", {}), source, problems)
     events = _events(data.get("events", {}), problems)
     record = _record(data.get("record", {}), problems)
     metrics = _metrics(data.get("metrics", {}), problems)
 
-    known = set(names)
+    known = set(given or ())
     refs: list[tuple[KeyPath, VarRef]] = []
     refs += [(("connections", str(c.dst)), c.dst) for c in connections]
     refs += [(("connections", str(c.dst), "from"), c.src) for c in connections]
@@ -163,7 +186,7 @@ def _build(data: dict, source: Path, files: dict[KeyPath, Path], overrides: Iter
     refs += [(("record", "variables"), v) for v in (record.variables or ())]
     refs += [(("metrics", m.label, "signal"), m.signal) for m in metrics]
     for path, ref in refs:
-        if ref.unit not in known:
+        if given is not None and ref.unit not in known:
             problems.add(path, f"no FMU named {ref.unit!r} (in {str(ref)!r}){suggest(ref.unit, known)}")
     driven: dict[str, KeyPath] = {}
     for path, ref in [(p, r) for p, r in refs if p[0] in ("connections", "inputs") and len(p) == 2]:
@@ -176,9 +199,23 @@ def _build(data: dict, source: Path, files: dict[KeyPath, Path], overrides: Iter
                     record=record, metrics=tuple(metrics), resolved=data, origins=origins)
 
 
+def _name(data: dict, source: Path, problems: Problems) -> str:
+    """The run name: the ``name`` key or the file stem, one safe path component (:data:`RUN_NAME`)."""
+    name = data.get("name", source.stem)
+    if not isinstance(name, str):
+        problems.add(("name",), f"expected a string, got {_kind(name)}")
+        return source.stem
+    if RUN_NAME.fullmatch(name) is None:
+        given = "" if "name" in data else f" (the file name {source.name} gives it; set name)"
+        problems.add(("name",), "expected a run name that is one folder name: up to 100 letters, digits, "
+                                f"'.', '_', '+' or '-', starting with a letter or digit, got {_kind(name)}{given}")
+    return name
+
+
 def _fmus(node: Any, source: Path, problems: Problems) -> list[FmuSpec]:
     if not isinstance(node, dict) or not node:
-        problems.add(("fmus",), f"expected a mapping of FMU instance names to FMU specs, got {_kind(node)}")
+        what = "at least one FMU instance" if node == {} else "a mapping of FMU instance names to FMU specs"
+        problems.add(("fmus",), f"expected {what}, got {_kind(node)}")
         return []
     result = []
     for name, spec in node.items():
@@ -214,7 +251,8 @@ def _fmus(node: Any, source: Path, problems: Problems) -> list[FmuSpec]:
     return result
 
 
-def _master(node: Any, names: list[str], problems: Problems) -> MasterSpec:
+def _master(node: Any, names: list[str] | None, problems: Problems) -> MasterSpec:
+    """The master section; ``names``: the FMU instance names (None: fmus is invalid, the order is not checked)."""
     node = _keys(node, ("master",), MASTER_KEYS, problems)
     algorithm = node.get("algorithm", "gauss-seidel")
     if algorithm not in ALGORITHMS:
@@ -225,7 +263,7 @@ def _master(node: Any, names: list[str], problems: Problems) -> MasterSpec:
         if not isinstance(order, list) or not all(isinstance(o, str) for o in order):
             problems.add(("master", "order"), f"expected a list of FMU instance names, got {_kind(order)}")
             order = None
-        else:
+        elif names is not None:
             for o in order:
                 if o not in names:
                     problems.add(("master", "order"), f"no FMU named {o!r}{suggest(o, names)}")
@@ -235,6 +273,7 @@ def _master(node: Any, names: list[str], problems: Problems) -> MasterSpec:
                 problems.add(("master", "order"), f"must list every FMU once; missing {', '.join(missing)}")
             if dupes:
                 problems.add(("master", "order"), f"must list every FMU once; repeated {', '.join(dupes)}")
+        if order is not None:
             if algorithm == "jacobi":
                 problems.add(("master", "order"), "jacobi steps all due FMUs from the same values: an order has no meaning; remove it")
             order = tuple(order)
@@ -320,6 +359,10 @@ def _signal(kind: str, spec: dict, path: KeyPath, source: Path, problems: Proble
                       for p in points))
         if not ok:
             problems.add((*path, "points"), "expected a list of [time, value] pairs of numbers, e.g. [[0, 0], [0.1, 1e-3]]")
+            return None
+        bad = next((i for i, p in enumerate(points) if not all(_finite(x) for x in p)), None)
+        if bad is not None:
+            problems.add((*path, "points"), f"expected finite numbers, got {short(points[bad])} (point {bad + 1})")
             return None
         times = tuple(float(p[0]) for p in points)
         if any(b <= a for a, b in zip(times, times[1:])):

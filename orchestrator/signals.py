@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import bisect
 import csv
+import io
 import math
 from typing import Callable
 
@@ -63,35 +64,50 @@ def _interpolator(times: tuple[float, ...], values: tuple[float, ...], mode: str
 
 
 def read_csv_signal(spec: CsvSignal) -> tuple[tuple[float, ...], tuple[float, ...]]:
-    """Read the time and value columns of a CSV file with a header row.
+    """Read the time and value columns of a CSV file (UTF-8) with a header row.
 
     Raises
     ------
     ScenarioError
-        Missing column (with the closest names), non-numeric cell, or times not increasing.
+        File not readable or not UTF-8 (naming the byte offset), missing column (with the
+        closest names), a cell that is not a finite number, or times not increasing.
     """
-    from lpmsm.orchestrator.errors import suggest
+    from lpmsm.orchestrator.errors import short, suggest
+    from lpmsm.orchestrator.scenario_files import decode_utf8
 
-    with open(spec.path, newline="", encoding="utf-8") as fh:
-        reader = csv.reader(fh)
+    try:
+        raw = spec.path.read_bytes()
+    except OSError as exc:
+        raise ScenarioError(f"{spec.path}: cannot read CSV file ({exc.strerror})") from None
+    reader = csv.reader(io.StringIO(decode_utf8(raw, spec.path), newline=""))
+    times, values = [], []
+    try:
         try:
             header = [h.strip() for h in next(reader)]
         except StopIteration:
             raise ScenarioError(f"{spec.path}: empty CSV file") from None
         for col in (spec.time_column, spec.column):
             if col not in header:
-                raise ScenarioError(f"{spec.path}: no column {col!r}{suggest(col, header)} (columns: {', '.join(header)})")
+                columns = ", ".join(header)
+                columns = columns if len(columns) <= 60 else columns[:60] + "..."
+                raise ScenarioError(f"{spec.path}: no column {short(col)}{suggest(col, header)} (columns: {columns})")
         it, iv = header.index(spec.time_column), header.index(spec.column)
-        times, values = [], []
-        for line_no, row in enumerate(reader, start=2):
+        for row in reader:
             if not row:
                 continue
+            line_no = reader.line_num
             try:
-                times.append(float(row[it]))
-                values.append(float(row[iv]))
+                t, v = float(row[it]), float(row[iv])
             except (ValueError, IndexError):
                 raise ScenarioError(f"{spec.path}: line {line_no}: expected numbers in columns "
                                     f"{spec.time_column!r} and {spec.column!r}") from None
+            if not (math.isfinite(t) and math.isfinite(v)):
+                raise ScenarioError(f"{spec.path}: line {line_no}: expected finite numbers in columns "
+                                    f"{spec.time_column!r} and {spec.column!r}, got {short(row[it])} and {short(row[iv])}")
+            times.append(t)
+            values.append(v)
+    except csv.Error as exc:
+        raise ScenarioError(f"{spec.path}: line {reader.line_num}: not a CSV row ({exc})") from None
     if not times:
         raise ScenarioError(f"{spec.path}: no data rows")
     if any(b <= a for a, b in zip(times, times[1:])):

@@ -12,7 +12,7 @@ import math
 import re
 from fractions import Fraction
 
-from lpmsm.orchestrator.errors import ScenarioError, TimingError
+from lpmsm.orchestrator.errors import ScenarioError, TimingError, short
 
 __all__ = ["REL_TOL", "MAX_HYPERPERIOD", "parse_duration", "simplest_within", "snap",
            "gcd_all", "to_ticks", "fmt_seconds", "tick_time"]
@@ -22,6 +22,11 @@ REL_TOL = Fraction(1, 10**9)
 
 MAX_HYPERPERIOD = 1_000_000
 """Largest repeat period of the schedule, in ticks, the master accepts."""
+
+MIN_DURATION, MAX_DURATION = Fraction(1, 10**15), Fraction(10**15)
+"""Range of a non-zero duration in seconds (a femtosecond to 30 million years): the values
+a float holds with room to spare, so that a quoted ``'1e400'`` is refused like the unquoted
+one (inf), and ``'1e-400'`` like ``1e-400`` (0.0)."""
 
 _UNITS = {"s": Fraction(1), "ms": Fraction(1, 1000), "us": Fraction(1, 10**6),
           "µs": Fraction(1, 10**6), "ns": Fraction(1, 10**9), "min": Fraction(60)}
@@ -57,33 +62,41 @@ def parse_duration(value: object, *, what: str, allow_zero: bool = False) -> Fra
         If the text is not a duration or is negative (or zero when not allowed).
     """
     if isinstance(value, bool) or value is None:
-        raise ScenarioError(f"{what}: expected a duration such as 1e-3, '1/30000', '1 ms' or '30 kHz', got {value!r}")
+        raise ScenarioError(f"{what}: expected a duration such as 1e-3, '1/30000', '1 ms' or '30 kHz', got {short(value)}")
     if isinstance(value, int):
         result = Fraction(value)
     elif isinstance(value, float):
         if not math.isfinite(value):
-            raise ScenarioError(f"{what}: expected a finite duration, got {value!r}")
+            raise ScenarioError(f"{what}: expected a finite duration, got {short(value)}")
         result = _decimal(repr(value))
     elif isinstance(value, str):
-        match = _PATTERN.match(value)
+        match = _PATTERN.match(value) if len(value) <= 100 else None
+        if match is not None and any(abs(int(e)) > 100 for e in re.findall(r"[eE]([+-]?\d+)", value)):
+            raise ScenarioError(f"{what}: expected a duration from {float(MIN_DURATION):g} s to "
+                                f"{float(MAX_DURATION):g} s, got {short(value)}")
         if match is None:
-            raise ScenarioError(f"{what}: cannot read {value!r} as a duration; expected e.g. 1e-3, '1/30000', '1 ms' or '30 kHz'")
+            raise ScenarioError(f"{what}: cannot read {short(value)} as a duration; expected e.g. 1e-3, '1/30000', '1 ms' or '30 kHz'")
         num, den, unit = match.groups()
+        if den and _decimal(den) == 0:
+            raise ScenarioError(f"{what}: {short(value)} divides by zero")
         number = _decimal(num) / (_decimal(den) if den else 1)
         unit_l = unit.lower()
         if unit == "" or unit in _UNITS:
             result = number * _UNITS.get(unit, Fraction(1))
         elif unit_l in _RATES:
             if number <= 0:
-                raise ScenarioError(f"{what}: a rate must be positive, got {value!r}")
+                raise ScenarioError(f"{what}: a rate must be positive, got {short(value)}")
             result = 1 / (number * _RATES[unit_l])
         else:
-            raise ScenarioError(f"{what}: unknown unit {unit!r} in {value!r}; expected one of "
+            raise ScenarioError(f"{what}: unknown unit {short(unit)} in {short(value)}; expected one of "
                                 f"{', '.join([*_UNITS, 'Hz', 'kHz', 'MHz'])}")
     else:
-        raise ScenarioError(f"{what}: expected a duration such as 1e-3, '1/30000', '1 ms' or '30 kHz', got {value!r}")
+        raise ScenarioError(f"{what}: expected a duration such as 1e-3, '1/30000', '1 ms' or '30 kHz', got {short(value)}")
     if result < 0 or (result == 0 and not allow_zero):
-        raise ScenarioError(f"{what}: expected a {'non-negative' if allow_zero else 'positive'} duration, got {value!r}")
+        raise ScenarioError(f"{what}: expected a {'non-negative' if allow_zero else 'positive'} duration, got {short(value)}")
+    if not MIN_DURATION <= result <= MAX_DURATION and result != 0:  # as a float: inf, or rounded to 0
+        raise ScenarioError(f"{what}: expected a duration from {float(MIN_DURATION):g} s to {float(MAX_DURATION):g} s, "
+                            f"got {short(value)}")
     return result
 
 
@@ -141,17 +154,27 @@ def to_ticks(value: Fraction, base: Fraction, *, what: str, allow_zero: bool = T
     n = round(value / base)
     if abs(value - n * base) > REL_TOL * max(value, base) or (n == 0 and not allow_zero and value != 0):
         raise TimingError(f"{what} = {fmt_seconds(value)} is not a whole number of ticks of the base step "
-                          f"{fmt_seconds(base)} ({float(value / base):.9g} ticks)")
+                          f"{fmt_seconds(base)} ({_float(value / base):.9g} ticks)")
     if n == 0 and not allow_zero:
         raise TimingError(f"{what} = {fmt_seconds(value)} must be at least one base step {fmt_seconds(base)}")
     return int(n)
 
 
 def fmt_seconds(value: Fraction) -> str:
-    """Human form of an exact duration: ``'1/30000 s'``, ``'0.002 s'``."""
+    """Human form of an exact duration: ``'1/30000 s'``, ``'0.002 s'``; a ratio of more than
+    12 digits above or below the line in short decimal form, ``'~3.33333e-301 s'``."""
     if value.denominator == 1 or (10**12 % value.denominator == 0):
-        return f"{float(value):.12g} s"
+        return f"{_float(value):.12g} s"
+    if max(abs(value.numerator), value.denominator) >= 10**12:
+        return f"~{_float(value):.6g} s"
     return f"{value.numerator}/{value.denominator} s"
+
+
+def _float(value: Fraction) -> float:
+    try:
+        return float(value)
+    except OverflowError:
+        return math.inf if value > 0 else -math.inf
 
 
 def tick_time(k: int, base: Fraction) -> float:

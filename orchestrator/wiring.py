@@ -14,7 +14,7 @@ import math
 from dataclasses import dataclass
 from pathlib import Path
 
-from lpmsm.orchestrator.errors import ScenarioError, TimingError, suggest
+from lpmsm.orchestrator.errors import ScenarioError, TimingError, short, suggest
 from lpmsm.orchestrator.fmu_unit import FmuInfo
 from lpmsm.orchestrator.graph import derive_order
 from lpmsm.orchestrator.master import Action, Drive, Link, Plan
@@ -53,6 +53,26 @@ def _type_ok(kind: str, value: object) -> bool:
     if kind == "boolean":
         return isinstance(value, bool)
     return isinstance(value, str)
+
+
+def _value_problem(ref: VarRef | str, var, value: object) -> str | None:
+    """What is wrong with setting ``value`` on ``var`` (a start value or an event), or None."""
+    if not _type_ok(var.kind, value):
+        return f"type mismatch: {ref} is {var.type}, expected {_PY_TYPE[var.kind]}, got {short(value)}"
+    if var.kind == "integer" and not -2**31 <= value < 2**31:
+        return f"{ref} is {var.type}, a 32-bit integer: {short(value)} is out of its range -2147483648 to 2147483647"
+    if var.kind == "real" and isinstance(value, int) and not _exact_float(value):
+        return f"{ref} is {var.type}: the integer {short(value)} has no exact 64-bit float value"
+    if var.kind == "string" and "\0" in value:
+        return f"{ref} is {var.type}: a string value cannot contain a NUL character"
+    return None
+
+
+def _exact_float(value: int) -> bool:
+    try:
+        return float(value) == value
+    except OverflowError:
+        return False
 
 
 def _var(infos: dict[str, FmuInfo], ref: VarRef, key: KeyPath, problems: Problems, *,
@@ -107,8 +127,8 @@ def wire(scenario: Scenario, infos: dict[str, FmuInfo]) -> Setup:
                 continue
             if var.variability == "constant":
                 problems.add(key, f"{spec.name}.{var_name} is a constant and cannot be set")
-            elif value is not None and not _type_ok(var.kind, value):
-                problems.add(key, f"type mismatch: {spec.name}.{var_name} is {var.type}, expected {_PY_TYPE[var.kind]}, got {value!r}")
+            elif value is not None and (problem := _value_problem(f"{spec.name}.{var_name}", var, value)):
+                problems.add(key, problem)
 
     links, driven = [], {}
     for c in scenario.connections:
@@ -155,9 +175,8 @@ def wire(scenario: Scenario, infos: dict[str, FmuInfo]) -> Setup:
                               "(an event needs variability='tunable')")
         elif var.causality == "input" and str(e.target) in driven:
             problems.add(key, f"{e.target} is driven by {driven[str(e.target)]}; an event may set only an undriven input")
-        elif not _type_ok(var.kind, e.value):
-            problems.add(("events", e.label, "value"), f"type mismatch: {e.target} is {var.type}, expected "
-                                                    f"{_PY_TYPE[var.kind]}, got {e.value!r}")
+        elif problem := _value_problem(e.target, var, e.value):
+            problems.add(("events", e.label, "value"), problem)
 
     if scenario.record.variables is None:
         record = [VarRef(unit=s.name, var=o) for s in scenario.fmus for o in infos[s.name].outputs()

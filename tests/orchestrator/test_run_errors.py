@@ -14,10 +14,10 @@ from conftest import write_scenario
 
 
 def probe_scenario(tmp_path, clock_fmu, echo_fmu, *, connections="echo.u: clock.t_end", echo_start="{}",
-                   extra="", clock="", name="p.yaml", stop=0.01):
+                   extra="", clock="", name="p.yaml", stop=0.01, master="{order: [clock, echo]}"):
     return write_scenario(tmp_path / name, f"""
         stop_time: {stop}
-        master: {{order: [clock, echo]}}
+        master: {master}
         fmus:
           clock: {{fmu: {clock if clock else clock_fmu}, step: 1 ms}}
           echo: {{fmu: {echo_fmu}, step: 1 ms, start: {echo_start}}}
@@ -59,7 +59,7 @@ def meta(out_dir):
     (dict(extra="events: {e: {at: 20 ms, set: echo.gain, value: 1.0}}"), r"events\.e\.at: event at 0\.02 s is not before stop_time 0\.01 s"),
     (dict(extra="events: {e: {at: 1.5 ms, set: echo.gain, value: 1.0}}"), r"events\.e\.at: time of event e = 0\.0015 s is not a whole number of ticks of the base step 0\.001 s \(1\.5 ticks\)"),
     (dict(extra="metrics: {peak: {signal: echo.k_out}}"), r"metrics\.peak\.signal: echo\.k_out is not recorded; add it to record\.variables"),
-    (dict(connections="echo.u: {from: clock.t_end, delay: 0.5 ms}", extra="master: {base_step: 1 ms, order: [clock, echo]}"),
+    (dict(connections="echo.u: {from: clock.t_end, delay: 0.5 ms}", master="{base_step: 1 ms, order: [clock, echo]}"),
      r"connections\.echo\.u\.delay: delay of echo\.u = 0\.0005 s is not a whole number of ticks of the base step 0\.001 s \(0\.5 ticks\)"),
 ])
 def test_scenario_errors_name_the_key_and_keep_a_run_json(tmp_path, capsys, clock_fmu, echo_fmu, kwargs, message):
@@ -75,7 +75,7 @@ def test_scenario_errors_name_the_key_and_keep_a_run_json(tmp_path, capsys, cloc
 
 
 def test_timing_only_problems_raise_timing_error(tmp_path, clock_fmu, echo_fmu):
-    path = probe_scenario(tmp_path, clock_fmu, echo_fmu, extra="master: {base_step: 0.3 ms, order: [clock, echo]}")
+    path = probe_scenario(tmp_path, clock_fmu, echo_fmu, master="{base_step: 0.3 ms, order: [clock, echo]}")
     with pytest.raises(TimingError, match=r"fmus\.clock\.step: step of clock = 0\.001 s is not a whole number of "
                                           r"ticks of the base step 0\.0003 s \(3\.33333333 ticks\)"):
         run_scenario(path, tmp_path / "out")
