@@ -52,7 +52,7 @@ SHORT_TEXT = 60
 """Longest repr of a value a message quotes whole (:func:`short`)."""
 
 
-def short(value) -> str:
+def short(value, _depth: int = 0) -> str:
     """The repr of ``value`` for a message, kept short: an integer of more than 15 digits in
     scientific form (``1.00000e+300``, never converted to text digit by digit), any other
     repr longer than :data:`SHORT_TEXT` characters cut there (``'aaaa...``)."""
@@ -63,8 +63,14 @@ def short(value) -> str:
         exponent -= abs(value) < 10**exponent  # log10 rounds up just below a power of ten
         digits = str(abs(value) // 10 ** (exponent - 5))  # the six leading digits
         return f"{'-' if value < 0 else ''}{digits[0]}.{digits[1:]}e+{exponent}"
-    try:
+    if isinstance(value, (list, tuple, dict)) and _depth > 3:  # deep, or a YAML alias holding itself
+        return "[...]" if isinstance(value, list) else "{...}" if isinstance(value, dict) else "(...)"
+    if isinstance(value, (list, tuple)):  # items shortened too, the first few only
+        text = ", ".join(short(v, _depth + 1) for v in value[:8]) + (", ..." if len(value) > 8 else "")
+        text = f"[{text}]" if isinstance(value, list) else f"({text})"
+    elif isinstance(value, dict):
+        text = ", ".join(f"{short(k, _depth + 1)}: {short(v, _depth + 1)}" for k, v in list(value.items())[:8])
+        text = "{" + text + (", ..." if len(value) > 8 else "") + "}"
+    else:
         text = repr(value)
-    except ValueError:  # an integer beyond Python's digit limit inside a list or mapping
-        return f"a {type(value).__name__} holding a huge integer"
     return text if len(text) <= SHORT_TEXT else text[:SHORT_TEXT] + "..."

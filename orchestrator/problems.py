@@ -19,7 +19,7 @@ from typing import Mapping
 
 from lpmsm.orchestrator.errors import ScenarioError, TimingError
 
-__all__ = ["KeyPath", "Origins", "Problems", "longest_prefix"]
+__all__ = ["KeyPath", "Origins", "Problems", "key_text", "longest_prefix"]
 
 KeyPath = tuple[str, ...]
 """A key path in the merged scenario mapping, e.g. ``("fmus", "plant", "start", "M")``."""
@@ -61,6 +61,14 @@ def longest_prefix(mapping: Mapping[KeyPath, object], path: KeyPath) -> KeyPath 
     return None
 
 
+def key_text(key: KeyPath | str, limit: int = 80) -> str:
+    """A key path as a message writes it: dotted, control characters escaped, cut after ``limit``
+    characters (a pasted paragraph used as a key stays one short line)."""
+    text = key if isinstance(key, str) else ".".join(key)
+    text = "".join(c if c.isprintable() else repr(c)[1:-1] for c in text)  # a newline in a key stays on the line
+    return text if len(text) <= limit else text[:limit] + "..."
+
+
 class Problems:
     """Collects every problem of a scenario by key path, and raises them together.
 
@@ -94,6 +102,6 @@ class Problems:
         lines = []
         for path, message, _ in self._found:
             file, key = origins.locate(path)
-            lines.append(f"{file}: {key}: {message}")
+            lines.append(f"{file}: {key_text(key)}: {message}")
         cls = TimingError if all(timing for _, _, timing in self._found) else ScenarioError
         raise cls("\n".join(lines), problems=lines)

@@ -22,8 +22,8 @@ from typing import Any, Iterable
 
 import yaml
 
-from lpmsm.orchestrator.errors import ScenarioError, suggest
-from lpmsm.orchestrator.problems import KeyPath, Problems, longest_prefix
+from lpmsm.orchestrator.errors import ScenarioError, short, suggest
+from lpmsm.orchestrator.problems import KeyPath, Problems, key_text as _key_text, longest_prefix
 
 __all__ = ["read_yaml", "merge", "load_merged", "apply_overrides"]
 
@@ -55,20 +55,26 @@ def read_yaml(path: Path) -> Any:
     except OSError as exc:
         raise ScenarioError(f"{path}: cannot read scenario file ({exc.strerror})") from None
     text = decode_utf8(raw, path)
-    loader = _Loader(text)
+    loader = None
     try:
+        loader = _Loader(text)
         node = loader.get_single_node()
         if node is None:
             return None
         duplicates = list(_duplicate_keys(node, (), set()))
         if duplicates:
-            lines = [f"{path}: {'.'.join(key)}: duplicate key, set at line {first} and again at line {again}; "
+            lines = [f"{path}: {_key_text(key)}: duplicate key, set "
+                     f"{f'twice at line {first}' if first == again else f'at line {first} and again at line {again}'}; "
                      "give each key once" for key, first, again in duplicates]
             raise ScenarioError("\n".join(lines), problems=lines)
         return loader.construct_document(node)
     except yaml.YAMLError as exc:
         mark = getattr(exc, "problem_mark", None)
         where = f" at line {mark.line + 1}, column {mark.column + 1}" if mark else ""
+        if isinstance(exc, yaml.reader.ReaderError):  # a control character: no mark, a position
+            line = text.count("\n", 0, exc.position) + 1
+            raise ScenarioError(f"{path}: invalid YAML at line {line}: unacceptable character "
+                                f"#x{exc.character:04x}: special characters are not allowed") from None
         problem = getattr(exc, "problem", None) or str(exc).splitlines()[0]
         raise ScenarioError(f"{path}: invalid YAML{where}: {problem}") from None
     except ValueError as exc:  # an integer literal beyond Python's digit limit
@@ -78,7 +84,8 @@ def read_yaml(path: Path) -> Any:
     except RecursionError:
         raise ScenarioError(f"{path}: invalid YAML: nested too deeply") from None
     finally:
-        loader.dispose()
+        if loader is not None:
+            loader.dispose()
 
 
 def decode_utf8(raw: bytes, path: Path) -> str:
@@ -180,8 +187,8 @@ def load_merged(path: Path, chain: tuple[Path, ...] = ()) -> tuple[dict, dict[Ke
     includes = data.get("include", [])
     if isinstance(includes, str):
         includes = [includes]
-    if not isinstance(includes, list) or not all(isinstance(i, str) for i in includes):
-        raise ScenarioError(f"{path}: include: expected a file name or a list of file names, got {includes!r}")
+    if not isinstance(includes, list) or not all(isinstance(i, str) and i.isprintable() for i in includes):
+        raise ScenarioError(f"{path}: include: expected a file name or a list of file names, got {short(includes)}")
     merged: dict = {}
     origins: dict[KeyPath, Path] = {(): path}
     for inc in includes:
@@ -214,14 +221,14 @@ def apply_overrides(data: dict, overrides: Iterable[str], problems: Problems) ->
             problems.add(where, "expected FMU.VARIABLE=VALUE, e.g. plant.M=13.65")
             continue
         if unit not in fmus:
-            problems.add(where, f"no FMU named {unit!r} in the scenario{suggest(unit, fmus)}")
+            problems.add(where, f"no FMU named {short(unit)} in the scenario{suggest(unit, fmus)}")
             continue
         try:
             value = yaml.load(text, Loader=_Loader) if text.strip() else None
         except yaml.YAMLError:
             value = text
         if value is None or isinstance(value, (list, dict)):
-            problems.add(where, f"expected a number, boolean or string value, got {text!r}")
+            problems.add(where, f"expected a number, boolean or string value, got {short(text)}")
             continue
         spec = fmus[unit] if isinstance(fmus[unit], dict) else {}
         start = spec.setdefault("start", {})

@@ -79,11 +79,14 @@ def _keys(node: Any, path: KeyPath, allowed: Iterable[str], problems: Problems, 
     if not isinstance(node, dict):
         problems.add(path, f"expected a mapping with keys {', '.join(allowed)}, got {_kind(node)}")
         return {}
+    meant = set()  # the required keys an unknown key's suggestion names: a misspelling is one problem, not two
     for key in node:
         if key not in allowed:
-            problems.add((*path, str(key)), f"unknown key{suggest(str(key), allowed)} (allowed: {', '.join(allowed)})")
+            hint = suggest(str(key), allowed)
+            meant.update(k for k in required if f"'{k}'" in hint)
+            problems.add((*path, str(key)), f"unknown key{hint} (allowed: {', '.join(allowed)})")
     for key in required:
-        if key not in node:
+        if key not in node and key not in meant:
             problems.add((*path, key), "required key is missing")
     return node
 
@@ -185,9 +188,14 @@ def _build(data: dict, source: Path, files: dict[KeyPath, Path], overrides: Iter
     refs += [(("events", e.label, "set"), e.target) for e in events]
     refs += [(("record", "variables"), v) for v in (record.variables or ())]
     refs += [(("metrics", m.label, "signal"), m.signal) for m in metrics]
+    unknown: dict[str, list[tuple[KeyPath, VarRef]]] = {}
     for path, ref in refs:
         if given is not None and ref.unit not in known:
-            problems.add(path, f"no FMU named {ref.unit!r} (in {str(ref)!r}){suggest(ref.unit, known)}")
+            unknown.setdefault(ref.unit, []).append((path, ref))
+    for unit, uses in unknown.items():  # one problem per unknown name, at its first use
+        (path, ref), more = uses[0], len(uses) - 1
+        also = f"; {more} more use{'s' if more > 1 else ''} of {short(unit)}" if more else ""
+        problems.add(path, f"no FMU named {short(unit)} (in {short(str(ref))}{also}){suggest(unit, known)}")
     driven: dict[str, KeyPath] = {}
     for path, ref in [(p, r) for p, r in refs if p[0] in ("connections", "inputs") and len(p) == 2]:
         if str(ref) in driven and driven[str(ref)] != path:
@@ -234,10 +242,12 @@ def _fmus(node: Any, source: Path, problems: Problems) -> list[FmuSpec]:
             fmu = ""
         elif fmu in builtin_names:
             builtin = True
+        elif not fmu.isprintable():
+            problems.add((*path, "fmu"), f"expected a file path without control characters, got {short(fmu)}")
         else:
             fmu_file = (source.parent / fmu).resolve()
             if not fmu.endswith(".fmu"):
-                problems.add((*path, "fmu"), f"{fmu!r} is neither a built-in FMU ({', '.join(builtin_names) or 'none installed'}) nor an .fmu file path{suggest(fmu, builtin_names)}")
+                problems.add((*path, "fmu"), f"{short(fmu)} is neither a built-in FMU ({', '.join(builtin_names) or 'none installed'}) nor an .fmu file path{suggest(fmu, builtin_names)}")
         step = _time(spec, "step", path, problems, Fraction(0), positive=True)
         start = spec.get("start", {})
         pairs: list[tuple[str, object]] = []
@@ -263,16 +273,16 @@ def _master(node: Any, names: list[str] | None, problems: Problems) -> MasterSpe
         if not isinstance(order, list) or not all(isinstance(o, str) for o in order):
             problems.add(("master", "order"), f"expected a list of FMU instance names, got {_kind(order)}")
             order = None
-        elif names is not None:
-            for o in order:
-                if o not in names:
-                    problems.add(("master", "order"), f"no FMU named {o!r}{suggest(o, names)}")
+        elif names is not None:  # one problem for the whole list
+            parts = [f"no FMU named {short(o)}{suggest(o, names)}" for o in dict.fromkeys(order) if o not in names]
             missing = [n for n in names if n not in order]
             dupes = sorted({o for o in order if order.count(o) > 1})
             if missing:
-                problems.add(("master", "order"), f"must list every FMU once; missing {', '.join(missing)}")
+                parts.append(f"must list every FMU once; missing {', '.join(missing)}")
             if dupes:
-                problems.add(("master", "order"), f"must list every FMU once; repeated {', '.join(dupes)}")
+                parts.append(f"must list every FMU once; repeated {', '.join(dupes)}")
+            if parts:
+                problems.add(("master", "order"), "; ".join(parts))
         if order is not None:
             if algorithm == "jacobi":
                 problems.add(("master", "order"), "jacobi steps all due FMUs from the same values: an order has no meaning; remove it")
@@ -315,7 +325,7 @@ def _inputs(node: Any, source: Path, problems: Problems) -> list[InputSpec]:
             problems.add(path, f"expected a number or a signal mapping with 'kind', got {_kind(spec)}")
             continue
         kind = spec.get("kind")
-        if kind not in SIGNAL_KEYS:
+        if not isinstance(kind, str) or kind not in SIGNAL_KEYS:
             problems.add((*path, "kind"), f"expected one of {', '.join(SIGNAL_KEYS)}, got {_kind(kind)}{suggest(str(kind), SIGNAL_KEYS)}")
             continue
         spec = _keys(spec, path, ("kind", *SIGNAL_KEYS[kind]), problems, required=SIGNAL_REQUIRED[kind])
@@ -376,6 +386,9 @@ def _signal(kind: str, spec: dict, path: KeyPath, source: Path, problems: Proble
         if not isinstance(value, str):
             problems.add((*path, key), f"expected a string, got {_kind(value)}")
             return None
+    if not file.isprintable():
+        problems.add((*path, "file"), f"expected a file path without control characters, got {short(file)}")
+        return None
     csv_path = (source.parent / file).resolve()
     if not csv_path.is_file():
         problems.add((*path, "file"), f"CSV file {csv_path} not found")
@@ -430,7 +443,7 @@ def _metrics(node: Any, problems: Problems) -> list[MetricSpec]:
             what = "kind" if "kind" in spec else None
             hint = suggest(str(kind), METRIC_KINDS)
             problems.add((*path, what) if what else path,
-                         f"unknown metric {kind!r}{hint} (expected one of {', '.join(METRIC_KINDS)}; "
+                         f"unknown metric {short(kind)}{hint} (expected one of {', '.join(METRIC_KINDS)}; "
                          "give 'kind' when the label is not a metric name)")
             continue
         signal = _varref(spec["signal"], (*path, "signal"), problems) if "signal" in spec else None

@@ -84,7 +84,7 @@ def _var(infos: dict[str, FmuInfo], ref: VarRef, key: KeyPath, problems: Problem
     var = info.variables.get(ref.var)
     if var is None:
         pool = [v.name for v in info.variables.values() if causality is None or v.causality in causality]
-        problems.add(key, f"FMU {ref.unit!r} ({info.model_name}) has no variable {ref.var!r}"
+        problems.add(key, f"FMU {ref.unit!r} ({info.model_name}) has no variable {short(ref.var)}"
                           f"{suggest(ref.var, pool) or suggest(ref.var, info.variables)}")
         return None
     if var.kind is None:

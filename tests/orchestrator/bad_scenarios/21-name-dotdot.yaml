@@ -1,0 +1,3 @@
+# expect: {dir}/21-name-dotdot.yaml: name: expected a run name that is one folder name: up to 100 letters, digits, '.', '_', '+' or '-', starting with a letter or digit, got str '..'
+include: ../../../scenarios/base-closed-loop.yaml
+name: '..'

@@ -1,0 +1,3 @@
+# expect: {dir}/62-long-algorithm-name.yaml: master.algorithm: expected one of gauss-seidel, jacobi, got str 'gauss-seidel-gauss-seidel-gauss-seidel-gauss-seidel-gauss-s...
+include: ../../../scenarios/base-closed-loop.yaml
+master: {algorithm: gauss-seidel-gauss-seidel-gauss-seidel-gauss-seidel-gauss-seidel-gauss-seidel-gauss-seidel-gauss-seidel-gauss-seidel-gauss-seidel-gauss-seidel-gauss-seidel-gauss-seidel-gauss-seidel-gauss-seidel-gauss-seidel-gauss-seidel-gauss-seidel-gauss-seidel-gauss-seidel-}

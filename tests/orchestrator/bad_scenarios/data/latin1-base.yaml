@@ -1,0 +1,2 @@
+stop_time: 0.3
+description: café
