@@ -29,7 +29,8 @@ from lpmsm.orchestrator.errors import CosimError, CosimWarning, FmuError, Interr
 from lpmsm.orchestrator.fmu_unit import FmuInfo, FmuUnit, describe
 from lpmsm.orchestrator.interrupts import deferred_signals
 from lpmsm.orchestrator.master import Master, RunStats
-from lpmsm.orchestrator.results import METRICS, RUN, SCENARIO, SIGNALS, CsvRecorder, load_result, write_json, write_scenario
+from lpmsm.orchestrator.results import (METRICS, RUN, SCENARIO, SIGNALS, CsvRecorder, load_result, write_json,
+                                        write_refusal, write_scenario)
 from lpmsm.orchestrator.scenario import Scenario
 from lpmsm.orchestrator.scenario_parse import load_scenario
 from lpmsm.orchestrator.timebase import fmt_seconds
@@ -243,7 +244,8 @@ def run_scenario(scenario: Scenario | Path | str, out_dir: Path | str | None = N
     ------
     ScenarioError
         Before anything runs, for an invalid scenario (``run.json`` in an explicit ``out_dir``
-        then says ``invalid`` with the problems).
+        then says ``invalid`` with the problems, unless ``out_dir`` holds an earlier run's
+        results, which are left untouched: :func:`~lpmsm.orchestrator.results.write_refusal`).
     FmuError
         When an FMU fails; the results directory then holds the rows recorded so far and
         ``run.json`` says ``incomplete`` with the error.
@@ -261,12 +263,11 @@ def _run(scenario, out_dir, overrides, fmu_dir, progress, pending: list[int], se
         setup = session.prepare(scenario, overrides=overrides)
     except CosimError as exc:
         stopped = _startup_interrupt(pending)  # e.g. an FMU build child killed by the same Ctrl-C
-        if out_dir is not None:  # say in the results directory why nothing ran
-            Path(out_dir).mkdir(parents=True, exist_ok=True)
-            write_json(Path(out_dir) / RUN, {"status": "invalid" if stopped is None else "interrupted",
-                                             "error": str(exc).splitlines() if stopped is None else None,
-                                             "stop_reason": None if stopped is None else str(stopped),
-                                             "orchestrator_version": version()})
+        if out_dir is not None:  # say in a new results directory why nothing ran; an earlier run's stays as it was
+            write_refusal(Path(out_dir), {"status": "invalid" if stopped is None else "interrupted",
+                                          "error": str(exc).splitlines() if stopped is None else None,
+                                          "stop_reason": None if stopped is None else str(stopped),
+                                          "orchestrator_version": version()})
         if stopped is not None:
             raise stopped from None
         raise

@@ -9,12 +9,14 @@ naming the file that set the key and the key path.
 """
 from __future__ import annotations
 
+import math
+import re
 from fractions import Fraction
 from pathlib import Path
 from typing import Any, Iterable
 
 from lpmsm.orchestrator import plugins
-from lpmsm.orchestrator.errors import ScenarioError, suggest
+from lpmsm.orchestrator.errors import ScenarioError, short, suggest
 from lpmsm.orchestrator.problems import KeyPath, Origins, Problems
 from lpmsm.orchestrator.scenario import (ALGORITHMS, METRIC_KINDS, Connection, Constant, CsvSignal, EventSpec, FmuSpec,
                                    InputSpec, MasterSpec, MetricSpec, Ramp, RecordSpec, Scenario, Sine, Step, Table,
@@ -43,6 +45,8 @@ EVENT_KEYS = ("at", "set", "value")
 RECORD_KEYS = ("interval", "variables")
 METRIC_KEYS = ("kind", "signal", "target", "start", "stop", "unit")
 INTERPOLATIONS = ("linear", "hold")
+RUN_NAME = re.compile(r"[^\W_][\w.+-]{0,99}")
+"""A run ``name``: one safe path component (it names the folder ``results/<name>``)."""
 
 
 def load_scenario(path: Path | str, overrides: Iterable[str] = ()) -> Scenario:
@@ -75,32 +79,49 @@ def _keys(node: Any, path: KeyPath, allowed: Iterable[str], problems: Problems, 
     if not isinstance(node, dict):
         problems.add(path, f"expected a mapping with keys {', '.join(allowed)}, got {_kind(node)}")
         return {}
+    meant = set()  # the required keys an unknown key's suggestion names: a misspelling is one problem, not two
     for key in node:
         if key not in allowed:
-            problems.add((*path, str(key)), f"unknown key{suggest(str(key), allowed)} (allowed: {', '.join(allowed)})")
+            hint = suggest(str(key), allowed)
+            meant.update(k for k in required if f"'{k}'" in hint)
+            problems.add((*path, str(key)), f"unknown key{hint} (allowed: {', '.join(allowed)})")
     for key in required:
-        if key not in node:
+        if key not in node and key not in meant:
             problems.add((*path, key), "required key is missing")
     return node
 
 
 def _kind(value: Any) -> str:
-    return "nothing" if value is None else f"{type(value).__name__} {value!r}"
+    return "nothing" if value is None else f"{type(value).__name__} {short(value)}"
+
+
+def _finite(value: int | float) -> bool:
+    """Whether a number is finite as a float (an integer beyond the float range is not)."""
+    try:
+        return math.isfinite(value)
+    except OverflowError:
+        return False
 
 
 def _number(node: dict, key: str, path: KeyPath, problems: Problems, default: float | None = None) -> float | None:
     if key not in node:
         return default
     value = node[key]
-    if isinstance(value, bool) or not isinstance(value, (int, float)):
-        if isinstance(value, str):
-            try:
-                return float(value)
-            except ValueError:
-                pass
+    number = None
+    if isinstance(value, (int, float)) and not isinstance(value, bool):
+        number = value
+    elif isinstance(value, str):
+        try:
+            number = float(value)
+        except ValueError:
+            pass
+    if number is None:
         problems.add((*path, key), f"expected a number, got {_kind(value)}")
         return default
-    return float(value)
+    if not _finite(number):
+        problems.add((*path, key), f"expected a finite number, got {_kind(value)}")
+        return default
+    return float(number)
 
 
 def _time(node: dict, key: str, path: KeyPath, problems: Problems, default: Fraction | None = None, *,
@@ -124,6 +145,9 @@ def _varref(text: Any, path: KeyPath, problems: Problems) -> VarRef | None:
 
 
 def _scalar(value: Any, path: KeyPath, problems: Problems) -> object:
+    if isinstance(value, (int, float)) and not isinstance(value, bool) and not _finite(value):
+        problems.add(path, f"expected a finite number, got {_kind(value)}")
+        return None
     if isinstance(value, (bool, int, float, str)):
         return value
     problems.add(path, f"expected a number, boolean or string, got {_kind(value)}")
@@ -134,27 +158,29 @@ def _build(data: dict, source: Path, files: dict[KeyPath, Path], overrides: Iter
     problems = Problems()
     data, options = apply_overrides(data, overrides, problems)
     origins = Origins(files=files, options=options)
+    if not data:
+        problems.add((), "empty scenario: expected a mapping with at least stop_time and fmus")
+        problems.raise_if_any(origins)
     _keys(data, (), TOP_KEYS, problems, required=("stop_time", "fmus"))
-    name = data.get("name", source.stem)
-    if not isinstance(name, str):
-        problems.add(("name",), f"expected a string, got {_kind(name)}")
-        name = source.stem
+    name = _name(data, source, problems)
     description = data.get("description", "")
     if not isinstance(description, str):
         problems.add(("description",), f"expected a string, got {_kind(description)}")
         description = ""
     stop = _time(data, "stop_time", (), problems, Fraction(0), positive=True)
 
-    fmus = _fmus(data.get("fmus", {}), source, problems)
+    fmus = _fmus(data["fmus"], source, problems) if "fmus" in data else []
+    # the instance names as written; without a valid fmus mapping, names are not checked (one problem, not one per use)
+    given = [str(n) for n in data["fmus"]] if isinstance(data.get("fmus"), dict) and data["fmus"] else None
     names = [f.name for f in fmus]
-    master = _master(data.get("master", {}), names, problems)
+    master = _master(data.get("master", {}), given, problems)
     connections = _connections(data.get("connections", {}), problems)
     inputs = _inputs(data.get("inputs", {}), source, problems)
     events = _events(data.get("events", {}), problems)
     record = _record(data.get("record", {}), problems)
     metrics = _metrics(data.get("metrics", {}), problems)
 
-    known = set(names)
+    known = set(given or ())
     refs: list[tuple[KeyPath, VarRef]] = []
     refs += [(("connections", str(c.dst)), c.dst) for c in connections]
     refs += [(("connections", str(c.dst), "from"), c.src) for c in connections]
@@ -162,9 +188,14 @@ def _build(data: dict, source: Path, files: dict[KeyPath, Path], overrides: Iter
     refs += [(("events", e.label, "set"), e.target) for e in events]
     refs += [(("record", "variables"), v) for v in (record.variables or ())]
     refs += [(("metrics", m.label, "signal"), m.signal) for m in metrics]
+    unknown: dict[str, list[tuple[KeyPath, VarRef]]] = {}
     for path, ref in refs:
-        if ref.unit not in known:
-            problems.add(path, f"no FMU named {ref.unit!r} (in {str(ref)!r}){suggest(ref.unit, known)}")
+        if given is not None and ref.unit not in known:
+            unknown.setdefault(ref.unit, []).append((path, ref))
+    for unit, uses in unknown.items():  # one problem per unknown name, at its first use
+        (path, ref), more = uses[0], len(uses) - 1
+        also = f"; {more} more use{'s' if more > 1 else ''} of {short(unit)}" if more else ""
+        problems.add(path, f"no FMU named {short(unit)} (in {short(str(ref))}{also}){suggest(unit, known)}")
     driven: dict[str, KeyPath] = {}
     for path, ref in [(p, r) for p, r in refs if p[0] in ("connections", "inputs") and len(p) == 2]:
         if str(ref) in driven and driven[str(ref)] != path:
@@ -176,9 +207,23 @@ def _build(data: dict, source: Path, files: dict[KeyPath, Path], overrides: Iter
                     record=record, metrics=tuple(metrics), resolved=data, origins=origins)
 
 
+def _name(data: dict, source: Path, problems: Problems) -> str:
+    """The run name: the ``name`` key or the file stem, one safe path component (:data:`RUN_NAME`)."""
+    name = data.get("name", source.stem)
+    if not isinstance(name, str):
+        problems.add(("name",), f"expected a string, got {_kind(name)}")
+        return source.stem
+    if RUN_NAME.fullmatch(name) is None:
+        given = "" if "name" in data else f" (the file name {source.name} gives it; set name)"
+        problems.add(("name",), "expected a run name that is one folder name: up to 100 letters, digits, "
+                                f"'.', '_', '+' or '-', starting with a letter or digit, got {_kind(name)}{given}")
+    return name
+
+
 def _fmus(node: Any, source: Path, problems: Problems) -> list[FmuSpec]:
     if not isinstance(node, dict) or not node:
-        problems.add(("fmus",), f"expected a mapping of FMU instance names to FMU specs, got {_kind(node)}")
+        what = "at least one FMU instance" if node == {} else "a mapping of FMU instance names to FMU specs"
+        problems.add(("fmus",), f"expected {what}, got {_kind(node)}")
         return []
     result = []
     for name, spec in node.items():
@@ -197,10 +242,12 @@ def _fmus(node: Any, source: Path, problems: Problems) -> list[FmuSpec]:
             fmu = ""
         elif fmu in builtin_names:
             builtin = True
+        elif not fmu.isprintable():
+            problems.add((*path, "fmu"), f"expected a file path without control characters, got {short(fmu)}")
         else:
             fmu_file = (source.parent / fmu).resolve()
             if not fmu.endswith(".fmu"):
-                problems.add((*path, "fmu"), f"{fmu!r} is neither a built-in FMU ({', '.join(builtin_names) or 'none installed'}) nor an .fmu file path{suggest(fmu, builtin_names)}")
+                problems.add((*path, "fmu"), f"{short(fmu)} is neither a built-in FMU ({', '.join(builtin_names) or 'none installed'}) nor an .fmu file path{suggest(fmu, builtin_names)}")
         step = _time(spec, "step", path, problems, Fraction(0), positive=True)
         start = spec.get("start", {})
         pairs: list[tuple[str, object]] = []
@@ -214,7 +261,8 @@ def _fmus(node: Any, source: Path, problems: Problems) -> list[FmuSpec]:
     return result
 
 
-def _master(node: Any, names: list[str], problems: Problems) -> MasterSpec:
+def _master(node: Any, names: list[str] | None, problems: Problems) -> MasterSpec:
+    """The master section; ``names``: the FMU instance names (None: fmus is invalid, the order is not checked)."""
     node = _keys(node, ("master",), MASTER_KEYS, problems)
     algorithm = node.get("algorithm", "gauss-seidel")
     if algorithm not in ALGORITHMS:
@@ -225,16 +273,17 @@ def _master(node: Any, names: list[str], problems: Problems) -> MasterSpec:
         if not isinstance(order, list) or not all(isinstance(o, str) for o in order):
             problems.add(("master", "order"), f"expected a list of FMU instance names, got {_kind(order)}")
             order = None
-        else:
-            for o in order:
-                if o not in names:
-                    problems.add(("master", "order"), f"no FMU named {o!r}{suggest(o, names)}")
+        elif names is not None:  # one problem for the whole list
+            parts = [f"no FMU named {short(o)}{suggest(o, names)}" for o in dict.fromkeys(order) if o not in names]
             missing = [n for n in names if n not in order]
             dupes = sorted({o for o in order if order.count(o) > 1})
             if missing:
-                problems.add(("master", "order"), f"must list every FMU once; missing {', '.join(missing)}")
+                parts.append(f"must list every FMU once; missing {', '.join(missing)}")
             if dupes:
-                problems.add(("master", "order"), f"must list every FMU once; repeated {', '.join(dupes)}")
+                parts.append(f"must list every FMU once; repeated {', '.join(dupes)}")
+            if parts:
+                problems.add(("master", "order"), "; ".join(parts))
+        if order is not None:
             if algorithm == "jacobi":
                 problems.add(("master", "order"), "jacobi steps all due FMUs from the same values: an order has no meaning; remove it")
             order = tuple(order)
@@ -276,7 +325,7 @@ def _inputs(node: Any, source: Path, problems: Problems) -> list[InputSpec]:
             problems.add(path, f"expected a number or a signal mapping with 'kind', got {_kind(spec)}")
             continue
         kind = spec.get("kind")
-        if kind not in SIGNAL_KEYS:
+        if not isinstance(kind, str) or kind not in SIGNAL_KEYS:
             problems.add((*path, "kind"), f"expected one of {', '.join(SIGNAL_KEYS)}, got {_kind(kind)}{suggest(str(kind), SIGNAL_KEYS)}")
             continue
         spec = _keys(spec, path, ("kind", *SIGNAL_KEYS[kind]), problems, required=SIGNAL_REQUIRED[kind])
@@ -321,6 +370,10 @@ def _signal(kind: str, spec: dict, path: KeyPath, source: Path, problems: Proble
         if not ok:
             problems.add((*path, "points"), "expected a list of [time, value] pairs of numbers, e.g. [[0, 0], [0.1, 1e-3]]")
             return None
+        bad = next((i for i, p in enumerate(points) if not all(_finite(x) for x in p)), None)
+        if bad is not None:
+            problems.add((*path, "points"), f"expected finite numbers, got {short(points[bad])} (point {bad + 1})")
+            return None
         times = tuple(float(p[0]) for p in points)
         if any(b <= a for a, b in zip(times, times[1:])):
             problems.add((*path, "points"), "the times must increase strictly")
@@ -333,6 +386,9 @@ def _signal(kind: str, spec: dict, path: KeyPath, source: Path, problems: Proble
         if not isinstance(value, str):
             problems.add((*path, key), f"expected a string, got {_kind(value)}")
             return None
+    if not file.isprintable():
+        problems.add((*path, "file"), f"expected a file path without control characters, got {short(file)}")
+        return None
     csv_path = (source.parent / file).resolve()
     if not csv_path.is_file():
         problems.add((*path, "file"), f"CSV file {csv_path} not found")
@@ -387,7 +443,7 @@ def _metrics(node: Any, problems: Problems) -> list[MetricSpec]:
             what = "kind" if "kind" in spec else None
             hint = suggest(str(kind), METRIC_KINDS)
             problems.add((*path, what) if what else path,
-                         f"unknown metric {kind!r}{hint} (expected one of {', '.join(METRIC_KINDS)}; "
+                         f"unknown metric {short(kind)}{hint} (expected one of {', '.join(METRIC_KINDS)}; "
                          "give 'kind' when the label is not a metric name)")
             continue
         signal = _varref(spec["signal"], (*path, "signal"), problems) if "signal" in spec else None
