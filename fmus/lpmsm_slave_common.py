@@ -108,6 +108,50 @@ class GuardedSlave(Fmi2Slave):
         self._fixed_getter = _values_getter(())
         self._tunable_getter = _values_getter(())
         self._tunable_applied: tuple | None = None
+        self._real_getters: dict[tuple[int, ...], object] = {}
+        self._real_setters: dict[tuple[int, ...], tuple[str, ...] | None] = {}
+
+    # pythonfmu's fmi2GetReal/fmi2SetReal callbacks call one getter or setter closure per variable;
+    # these do the same for a whole batch with one attrgetter, built once per value-reference list.
+    # Only for plain attributes with pythonfmu's default accessors (every variable of our slaves);
+    # anything else goes the standard way, with its checks and errors.
+    def get_real(self, vrs):
+        key = tuple(vrs)
+        getter = self._real_getters.get(key)
+        if getter is None:
+            getter = self._real_getters[key] = self._batch_getter(key)
+        return getter(self)
+
+    def set_real(self, vrs, values):
+        key = tuple(vrs)
+        names = self._real_setters.get(key, False)
+        if names is False:
+            names = self._real_setters[key] = self._batch_names(key, setter=True)
+        if names is None:
+            return super().set_real(vrs, values)
+        for name, value in zip(names, values):
+            setattr(self, name, value)
+
+    def _batch_names(self, vrs: tuple[int, ...], *, setter: bool) -> tuple[str, ...] | None:
+        """Attribute names of Real variables ``vrs``, or None where the standard path must serve."""
+        from pythonfmu import Real
+
+        names = []
+        for vr in vrs:
+            var = self.vars.get(vr)
+            if not isinstance(var, Real) or "." in var.name or (setter and var.setter is None):
+                return None
+            names.append(var.local_name)
+        return tuple(names)
+
+    def _batch_getter(self, vrs: tuple[int, ...]):
+        names = self._batch_names(vrs, setter=False)
+        if names is None or not names:
+            return lambda obj: Fmi2Slave.get_real(obj, list(vrs))
+        get = attrgetter(*names)
+        if len(names) == 1:
+            return lambda obj: [float(get(obj))]
+        return lambda obj: [float(v) for v in get(obj)]
 
     def _parameters_of(self, variability: Fmi2Variability) -> tuple[str, ...]:
         """Names of the registered parameters declared with ``variability``, in registration order."""

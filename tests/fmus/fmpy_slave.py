@@ -66,7 +66,7 @@ class Slave:
         self.fmu.exitInitializationMode()
 
     def _log(self, component, instance, status, category, message) -> None:
-        self.messages.append((int(status), category.decode(), message.decode()))
+        self.messages.append((int(status), (category or b"").decode(), (message or b"").decode()))
 
     def set(self, **values) -> None:
         """Set variables by name (bool -> Boolean, int -> Integer for Integer variables, else Real)."""
