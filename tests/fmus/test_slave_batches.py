@@ -1,11 +1,15 @@
 """The slaves' batched fmi2GetReal/fmi2SetReal (one attrgetter per value-reference list instead of
-pythonfmu's closure per variable) give what pythonfmu's own path gives, and fall back to it where
-it must: a non-Real in the batch, a variable without a setter."""
+pythonfmu's closure per variable) give what pythonfmu's own path gives.
+
+Not exercised here: a non-Real value reference in fmi2GetReal. The batch then falls back to
+pythonfmu's own ``get_real``, which raises TypeError as before; pythonfmu 0.7.0's C wrapper
+mishandles that exception and corrupts the host's memory (a segfault within 30 such calls,
+reproduction in docs/fmus.md), so no in-process test makes that call."""
 from __future__ import annotations
 
 import pytest
 
-from fmpy_slave import FMICallException, Slave
+from fmpy_slave import Slave
 
 
 @pytest.mark.parametrize("fixture", ["plant_fmu", "controller_fmu", "observer_fmu"])
@@ -19,10 +23,6 @@ def test_a_batch_reads_what_each_variable_reads_alone(request, fixture):
         assert batch == [s.fmu.getReal([vr])[0] for vr in vrs]
         assert s.fmu.getReal(vrs[::-1]) == batch[::-1]            # another list, another cached getter
         assert all(type(x) is float for x in batch)
-        others = [v.valueReference for v in s.md.modelVariables if v.type != "Real"]
-        if others:                                                # pythonfmu's TypeError: fmi2Error
-            with pytest.raises(FMICallException):
-                s.fmu.getReal([vrs[0], others[0]])
     finally:
         s.close()
 
