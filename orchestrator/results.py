@@ -2,10 +2,19 @@
 
 Layout of ``DIR``:
 
-``signals.csv``
+``signals.csv`` (``record.format: csv``, the default)
     header ``time,<fmu.var>,...``; one row per recording instant, appended and
     flushed as the run goes, so a failed or interrupted run keeps what it recorded.
     Floats are written with ``repr`` (exact round trip); booleans as 0/1.
+``signals.npy`` (``record.format: npy``), instead of ``signals.csv``
+    a one-dimensional NumPy structured array, one record per recording instant, one field per
+    column (``time`` and ``<fmu.var>``, little-endian: real ``<f8``, integer ``<i8`` (FMI 3
+    UInt64 ``<u8``), boolean ``|b1``; strings cannot be recorded in it), stored exactly.
+    ``numpy.load`` reads it. Rows are written in chunks of :data:`NPY_CHUNK_ROWS` and at the end
+    (also of a failed or interrupted run), the header's row count rewritten after each chunk, so
+    the file is a valid ``.npy`` of every row written; a process killed outright (SIGKILL, a crash
+    inside an FMU) loses at most the rows of the last unwritten chunk.
+    :func:`export_csv` writes from it the ``signals.csv`` :class:`CsvRecorder` would have written.
 ``run.json``
     metadata: status (``running`` while it runs, then ``complete``, ``terminated`` (an
     FMU ended the simulation) or ``interrupted`` (SIGINT, SIGTERM) with ``stop_reason``,
@@ -16,14 +25,17 @@ Layout of ``DIR``:
 ``metrics.json``
     ``{label: {kind, signal, value, unit}}`` (complete and terminated runs).
 
-No binary format is written: numpy reads a 10^5-row CSV in well under a second,
-which is the size of the runs here.
+Writing ``signals.csv`` costs about 19 us per row of 13 columns (float-to-text formatting);
+``signals.npy`` about 1 us (``docs/performance.md``).
 """
 from __future__ import annotations
 
 import csv
+import io
 import json
 import math
+import os
+import struct
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Sequence
@@ -33,9 +45,15 @@ import yaml
 
 from lpmsm.orchestrator.errors import CosimError
 
-__all__ = ["CsvRecorder", "Result", "load_result", "write_json", "write_refusal", "write_scenario"]
+__all__ = ["CsvRecorder", "NpyRecorder", "RECORD_FORMATS", "Result", "export_csv", "load_result", "make_recorder",
+           "npy_field", "write_json", "write_refusal", "write_scenario"]
 
 SIGNALS = "signals.csv"
+SIGNALS_NPY = "signals.npy"
+#: The values of ``record.format`` and the file each writes.
+RECORD_FORMATS = {"csv": SIGNALS, "npy": SIGNALS_NPY}
+#: Rows :class:`NpyRecorder` keeps in memory before writing them.
+NPY_CHUNK_ROWS = 256
 RUN = "run.json"
 METRICS = "metrics.json"
 SCENARIO = "scenario.yaml"
@@ -59,6 +77,141 @@ class CsvRecorder:
 
     def close(self) -> None:
         self._fh.close()
+
+
+#: (numpy type, struct code) of an ``.npy`` field, by FMI type (others by kind).
+_NPY_OF_TYPE = {"UInt64": ("<u8", "Q")}
+_NPY_OF_KIND = {"real": ("<f8", "d"), "integer": ("<i8", "q"), "boolean": ("|b1", "?")}
+_NPY_MAGIC = b"\x93NUMPY"
+
+
+def npy_field(kind: str | None, fmi_type: str = "") -> str | None:
+    """NumPy type of an ``.npy`` column of a variable of ``kind`` and ``fmi_type`` (None: not recordable)."""
+    if fmi_type in _NPY_OF_TYPE:
+        return _NPY_OF_TYPE[fmi_type][0]
+    return _NPY_OF_KIND[kind][0] if kind in _NPY_OF_KIND else None
+
+
+class NpyRecorder:
+    """An observer writing rows to ``signals.npy`` in binary chunks (layout in the module docstring).
+
+    Parameters
+    ----------
+    path : Path
+        The ``.npy`` file, created (replaced) now.
+    fields : sequence of str
+        NumPy type of each column after ``time`` (:func:`npy_field`): ``<f8``, ``<i8``, ``<u8``, ``|b1``.
+    chunk : int
+        Rows kept in memory before they are written and the header's row count rewritten.
+    """
+
+    def __init__(self, path: Path, fields: Sequence[str], *, chunk: int = NPY_CHUNK_ROWS) -> None:
+        codes = {numpy_type: code for numpy_type, code in (*_NPY_OF_KIND.values(), *_NPY_OF_TYPE.values())}
+        self.path = path
+        self._fields = tuple(fields)
+        self._pack = struct.Struct("<d" + "".join(codes[f] for f in self._fields)).pack
+        self._chunk = chunk
+        self._parts: list[bytes] = []
+        self._rows = 0
+        self._header_len = 0
+        self._descr: list = []
+        self._fh = open(path, "wb", buffering=0)
+
+    def start(self, columns: Sequence[str]) -> None:
+        if len(columns) != len(self._fields):
+            raise CosimError(f"{self.path}: {len(columns)} columns for {len(self._fields)} field types")
+        self._descr = [("time", "<f8"), *zip(columns, self._fields)]
+        self._header_len = len(self._header(10 ** 20))  # room for any row count
+        self._fh.write(self._header(0))
+
+    def observe(self, t: float, row: Sequence[Any]) -> None:
+        parts = self._parts
+        parts.append(self._pack(t, *row))
+        if len(parts) >= self._chunk:
+            self.flush()
+
+    def flush(self) -> None:
+        """Write the rows kept in memory, then the header counting them."""
+        if self._parts and not self._fh.closed:
+            self._fh.write(b"".join(self._parts))
+            self._rows += len(self._parts)
+            self._parts.clear()
+            os.pwrite(self._fh.fileno(), self._header(self._rows), 0)
+
+    def close(self) -> None:
+        if not self._fh.closed:
+            try:
+                self.flush()
+            finally:
+                self._fh.close()
+
+    def _header(self, rows: int) -> bytes:
+        """The ``.npy`` header for ``rows`` rows: format 1.0 (2.0 when longer than 64 KiB), padded to
+        the length reserved in :meth:`start` (a multiple of 64 bytes) so that it can be rewritten in place."""
+        text = repr({"descr": self._descr, "fortran_order": False, "shape": (rows,)})
+        try:
+            body, wide = text.encode("latin-1"), b"\x02\x00"
+        except UnicodeEncodeError:  # a column name beyond Latin-1: format 3.0 (UTF-8)
+            body, wide = text.encode("utf-8"), b"\x03\x00"
+        size = self._header_len
+        if not size:
+            size = -(-(10 + len(body) + 1) // 64) * 64
+            if size - 10 > 65535 or wide == b"\x03\x00":
+                size = -(-(12 + len(body) + 1) // 64) * 64
+        if size - 10 <= 65535 and wide != b"\x03\x00":
+            return _NPY_MAGIC + b"\x01\x00" + struct.pack("<H", size - 10) + body.ljust(size - 11) + b"\n"
+        return _NPY_MAGIC + wide + struct.pack("<I", size - 12) + body.ljust(size - 13) + b"\n"
+
+
+def make_recorder(out: Path, record_format: str, fields: Sequence[str]) -> CsvRecorder | NpyRecorder:
+    """The recorder of ``record_format`` (``csv`` or ``npy``) writing into results directory ``out``."""
+    if record_format == "npy":
+        return NpyRecorder(out / SIGNALS_NPY, fields)
+    return CsvRecorder(out / SIGNALS)
+
+
+def _read_npy(path: Path) -> np.ndarray:
+    """The rows of a ``signals.npy`` (a structured array), also of a run still writing or cut short."""
+    try:
+        data = np.load(path, allow_pickle=False, max_header_size=10 ** 7)
+    except (OSError, ValueError) as exc:
+        raise CosimError(f"{path}: cannot read: {exc}") from None
+    if data.ndim != 1 or data.dtype.names is None:
+        raise CosimError(f"{path}: not a signals file (expected a 1-D structured array)")
+    return data
+
+
+def export_csv(path: Path | str, dest: Path | str | None = None) -> Path:
+    """Write the ``signals.csv`` of results directory ``path`` from its ``signals.npy``.
+
+    The file has the bytes :class:`CsvRecorder` would have written during the run
+    (``dest`` default: ``signals.csv`` in the same directory). Returns ``dest``.
+
+    Raises
+    ------
+    CosimError
+        If the directory has no ``signals.npy``.
+    """
+    path = Path(path)
+    if path.is_file():
+        path = path.parent
+    if not (path / SIGNALS_NPY).is_file():
+        raise CosimError(f"{path}: no {SIGNALS_NPY} to export")
+    data = _read_npy(path / SIGNALS_NPY)
+    dest = Path(dest) if dest is not None else path / SIGNALS
+    names = data.dtype.names
+    columns = [data[n].tolist() for n in names]
+    for i, n in enumerate(names):
+        if data.dtype[n].kind == "b":
+            columns[i] = [int(v) for v in columns[i]]
+    text = io.StringIO(newline="")
+    writer = csv.writer(text)
+    writer.writerow(names)
+    writer.writerows(zip(*columns))
+    tmp = dest.with_suffix(dest.suffix + ".tmp")
+    tmp.write_bytes(text.getvalue().encode("utf-8"))
+    tmp.replace(dest)
+    return dest
 
 
 def _jsonable(value: Any) -> Any:
@@ -133,19 +286,27 @@ class Result:
 
 
 def load_result(path: Path | str) -> Result:
-    """Read a results directory (or its ``signals.csv``).
+    """Read a results directory (or its ``signals.npy`` or ``signals.csv``).
+
+    ``signals.npy`` is read when there is one, else ``signals.csv``; the arrays are float64 either way
+    and the same bit for bit for the same run (integers beyond 2**53 rounded to the nearest float64;
+    text columns of a CSV are object arrays).
 
     Raises
     ------
     CosimError
-        If the directory has no ``signals.csv``.
+        If the directory has neither ``signals.npy`` nor ``signals.csv``.
     """
     path = Path(path)
     if path.is_file():
         path = path.parent
     csv_path = path / SIGNALS
+    if (path / SIGNALS_NPY).is_file():
+        data = _read_npy(path / SIGNALS_NPY)
+        arrays = {n: data[n].astype(np.float64) for n in data.dtype.names}
+        return _result(path, arrays)
     if not csv_path.is_file():
-        raise CosimError(f"{path}: not a results directory (no {SIGNALS})")
+        raise CosimError(f"{path}: not a results directory (no {SIGNALS_NPY} or {SIGNALS})")
     with open(csv_path, newline="", encoding="utf-8") as fh:
         rows = list(csv.reader(fh))
     if not rows:
@@ -158,6 +319,10 @@ def load_result(path: Path | str) -> Result:
             arrays[name] = np.array([float(v) for v in col])
         except ValueError:
             arrays[name] = np.array(col, dtype=object)
+    return _result(path, arrays)
+
+
+def _result(path: Path, arrays: dict[str, np.ndarray]) -> Result:
     meta = json.loads((path / RUN).read_text()) if (path / RUN).is_file() else {}
     metrics = json.loads((path / METRICS).read_text()) if (path / METRICS).is_file() else {}
     time = arrays.pop("time", np.array([]))

@@ -13,6 +13,7 @@ cannot reset is replaced by a fresh one. :func:`run_scenario` is a session of on
 """
 from __future__ import annotations
 
+import dataclasses
 import datetime as _dt
 import functools
 import importlib.metadata
@@ -29,14 +30,14 @@ from lpmsm.orchestrator.errors import CosimError, CosimWarning, FmuError, Interr
 from lpmsm.orchestrator.fmu_unit import FmuInfo, FmuUnit, describe
 from lpmsm.orchestrator.interrupts import deferred_signals
 from lpmsm.orchestrator.master import Master, RunStats
-from lpmsm.orchestrator.results import (METRICS, RUN, SCENARIO, SIGNALS, CsvRecorder, load_result, write_json,
-                                        write_refusal, write_scenario)
+from lpmsm.orchestrator.results import (METRICS, RECORD_FORMATS, RUN, SCENARIO, SIGNALS, SIGNALS_NPY, load_result,
+                                        make_recorder, npy_field, write_json, write_refusal, write_scenario)
 from lpmsm.orchestrator.scenario import Scenario
 from lpmsm.orchestrator.scenario_parse import load_scenario
 from lpmsm.orchestrator.timebase import fmt_seconds
 from lpmsm.orchestrator.wiring import Setup, wire
 
-__all__ = ["RunResult", "Session", "prepare", "resolve_fmu_paths", "run_scenario", "version"]
+__all__ = ["RunResult", "Session", "prepare", "record_fields", "resolve_fmu_paths", "run_scenario", "version"]
 
 
 def version() -> str:
@@ -157,10 +158,11 @@ class Session:
         return scenario
 
     def run(self, scenario: Scenario | Path | str, out_dir: Path | str | None = None, *,
-            overrides: Iterable[str] = (), progress: Callable[[float], None] | None = None) -> RunResult:
+            overrides: Iterable[str] = (), progress: Callable[[float], None] | None = None,
+            record_format: str | None = None) -> RunResult:
         """:func:`run_scenario` on this session's instances (same arguments, results and errors)."""
         with deferred_signals() as pending:
-            return _run(scenario, out_dir, overrides, self.fmu_dir, progress, pending, self)
+            return _run(scenario, out_dir, overrides, self.fmu_dir, progress, pending, self, record_format)
 
     def close(self) -> None:
         """Free every kept instance."""
@@ -213,7 +215,7 @@ def _fmu_meta(setup: Setup) -> dict:
 
 def run_scenario(scenario: Scenario | Path | str, out_dir: Path | str | None = None, *,
                  overrides: Iterable[str] = (), fmu_dir: Path | str | None = None,
-                 progress: Callable[[float], None] | None = None) -> RunResult:
+                 progress: Callable[[float], None] | None = None, record_format: str | None = None) -> RunResult:
     """Run a scenario and write its results directory.
 
     SIGINT and SIGTERM are deferred while it runs (:func:`lpmsm.orchestrator.interrupts.deferred_signals`,
@@ -232,6 +234,9 @@ def run_scenario(scenario: Scenario | Path | str, out_dir: Path | str | None = N
         Cache folder of the built-in FMUs (default :func:`lpmsm.orchestrator.plugins.default_fmu_dir`).
     progress : callable, optional
         Called with the fraction done about once a second.
+    record_format : {'csv', 'npy'}, optional
+        Replaces the scenario's ``record.format`` (default: the scenario's, itself default ``csv``):
+        ``signals.csv`` or ``signals.npy`` (:mod:`lpmsm.orchestrator.results`).
 
     Returns
     -------
@@ -255,12 +260,26 @@ def run_scenario(scenario: Scenario | Path | str, out_dir: Path | str | None = N
         ``interrupted at t = ... s (SIGINT)``).
     """
     with Session(fmu_dir=fmu_dir) as session:
-        return session.run(scenario, out_dir, overrides=overrides, progress=progress)
+        return session.run(scenario, out_dir, overrides=overrides, progress=progress, record_format=record_format)
 
 
-def _run(scenario, out_dir, overrides, fmu_dir, progress, pending: list[int], session: Session) -> RunResult:
+def _with_format(scenario: Scenario, record_format: str) -> Scenario:
+    """``scenario`` recording in ``record_format`` (its resolved mapping saying so)."""
+    if record_format not in RECORD_FORMATS:
+        raise ScenarioError(f"{scenario.source}: record.format: expected one of {', '.join(RECORD_FORMATS)}, "
+                            f"got {record_format!r}")
+    resolved = dict(scenario.resolved or {})
+    resolved["record"] = {**(resolved.get("record") or {}), "format": record_format}
+    return dataclasses.replace(scenario, record=dataclasses.replace(scenario.record, format=record_format),
+                               resolved=resolved)
+
+
+def _run(scenario, out_dir, overrides, fmu_dir, progress, pending: list[int], session: Session,
+         record_format: str | None = None) -> RunResult:
     try:
         setup = session.prepare(scenario, overrides=overrides)
+        if record_format is not None and record_format != setup.scenario.record.format:
+            setup = session.prepare(_with_format(setup.scenario, record_format))
     except CosimError as exc:
         stopped = _startup_interrupt(pending)  # e.g. an FMU build child killed by the same Ctrl-C
         if out_dir is not None:  # say in a new results directory why nothing ran; an earlier run's stays as it was
@@ -274,7 +293,7 @@ def _run(scenario, out_dir, overrides, fmu_dir, progress, pending: list[int], se
     scn = setup.scenario
     out = Path(out_dir) if out_dir is not None else Path("results") / scn.name
     out.mkdir(parents=True, exist_ok=True)
-    for stale in (METRICS, SIGNALS):
+    for stale in (METRICS, SIGNALS, SIGNALS_NPY):
         (out / stale).unlink(missing_ok=True)
     write_scenario(out / SCENARIO, scn.resolved)
     plan = setup.plan
@@ -285,12 +304,13 @@ def _run(scenario, out_dir, overrides, fmu_dir, progress, pending: list[int], se
         "started": _dt.datetime.now(_dt.timezone.utc).isoformat(timespec="seconds"),
         "algorithm": plan.algorithm, "order": [n for n, _ in plan.steps], "order_source": setup.order_source,
         "base_step": fmt_seconds(plan.base), "stop_time_s": float(scn.stop_time), "stop_ticks": plan.stop,
-        "record_interval_s": float(plan.record_every * plan.base), "fmus": _fmu_meta(setup),
+        "record_interval_s": float(plan.record_every * plan.base), "record_format": scn.record.format,
+        "fmus": _fmu_meta(setup),
         "units": setup.units, "warnings": list(setup.warnings),
     }
     write_json(out / RUN, meta)
     units: dict[str, FmuUnit] = {}
-    recorder = CsvRecorder(out / SIGNALS)
+    recorder = make_recorder(out, scn.record.format, record_fields(setup))
     master = None
     session._drop_others({spec.name for spec in scn.fmus})
     try:
@@ -333,6 +353,11 @@ def _run(scenario, out_dir, overrides, fmu_dir, progress, pending: list[int], se
                 us_per_fmu_step=1e6 * stats.wall_time / max(1, sum(stats.steps.values())))
     write_json(out / RUN, meta)
     return RunResult(out_dir=out, metrics=values, stats=stats, setup=setup)
+
+
+def record_fields(setup: Setup) -> list[str | None]:
+    """NumPy type of each recorded column in ``signals.npy`` (:func:`~lpmsm.orchestrator.results.npy_field`)."""
+    return [npy_field(v.kind, v.type) for v in (setup.infos[u].variables[n] for u, n in setup.plan.record)]
 
 
 def initial_inputs(plan, unit: str) -> tuple[tuple[str, object], ...]:

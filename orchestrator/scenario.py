@@ -156,10 +156,12 @@ class EventSpec:
 
 @dataclass(frozen=True, slots=True, kw_only=True)
 class RecordSpec:
-    """Record ``variables`` every ``interval`` seconds (None: every FMU output / the finest step)."""
+    """Record ``variables`` every ``interval`` seconds (None: every FMU output / the finest step) into
+    ``signals.csv`` (``format`` ``csv``) or ``signals.npy`` (``npy``)."""
 
     interval: Fraction | None = None
     variables: tuple[VarRef, ...] | None = None
+    format: str = "csv"
 
 
 @dataclass(frozen=True, slots=True, kw_only=True)

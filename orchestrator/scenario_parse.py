@@ -42,7 +42,8 @@ SIGNAL_KEYS = {
 SIGNAL_REQUIRED = {"constant": ("value",), "step": ("after",), "ramp": ("slope",),
                    "sine": ("amplitude", "frequency"), "table": ("points",), "csv": ("file", "column")}
 EVENT_KEYS = ("at", "set", "value")
-RECORD_KEYS = ("interval", "variables")
+RECORD_KEYS = ("interval", "variables", "format")
+RECORD_FORMATS = ("csv", "npy")
 METRIC_KEYS = ("kind", "signal", "target", "start", "stop", "unit")
 INTERPOLATIONS = ("linear", "hold")
 RUN_NAME = re.compile(r"[^\W_][\w.+-]{0,99}")
@@ -427,7 +428,12 @@ def _record(node: Any, problems: Problems) -> RecordSpec:
             dupes = sorted({str(r) for r in variables if [str(x) for x in variables].count(str(r)) > 1})
             if dupes:
                 problems.add(("record", "variables"), f"listed more than once: {', '.join(dupes)}")
-    return RecordSpec(interval=interval, variables=variables)
+    fmt = node.get("format", "csv")
+    if fmt not in RECORD_FORMATS:
+        problems.add(("record", "format"), f"expected one of {', '.join(RECORD_FORMATS)}, got {_kind(fmt)}"
+                                           f"{suggest(str(fmt), RECORD_FORMATS)}")
+        fmt = "csv"
+    return RecordSpec(interval=interval, variables=variables, format=fmt)
 
 
 def _metrics(node: Any, problems: Problems) -> list[MetricSpec]:

@@ -19,6 +19,7 @@ from lpmsm.orchestrator.errors import ScenarioError, TimingError, short, suggest
 from lpmsm.orchestrator.fmu_unit import FmuInfo
 from lpmsm.orchestrator.graph import derive_order
 from lpmsm.orchestrator.master import Action, Drive, Link, Plan
+from lpmsm.orchestrator.results import npy_field
 from lpmsm.orchestrator.problems import KeyPath, Origins, Problems
 from lpmsm.orchestrator.scenario import Scenario, VarRef
 from lpmsm.orchestrator.signals import make_signal
@@ -197,6 +198,12 @@ def wire(scenario: Scenario, infos: dict[str, FmuInfo]) -> Setup:
     else:
         record = [r for r in scenario.record.variables
                   if _var(infos, r, ("record", "variables"), problems) is not None]
+    if scenario.record.format == "npy":
+        for r in record:
+            var = infos[r.unit].variables[r.var]
+            if npy_field(var.kind, var.type) is None:
+                problems.add(("record", "format"), f"npy cannot record {r} ({var.type_text()}): "
+                                                   "record it with format csv, or leave it out of record.variables")
     recorded = {str(r) for r in record}
     units = {str(r): infos[r.unit].variables[r.var].unit for r in record}
     for m in scenario.metrics:

@@ -1,4 +1,5 @@
-"""``lpmsm run SCENARIO [--out DIR] [--set fmu.var=value ...] [--fmu-dir DIR]``: run a scenario, print its metrics."""
+"""``lpmsm run SCENARIO [--out DIR] [--set fmu.var=value ...] [--format csv|npy] [--fmu-dir DIR]``: run a scenario,
+print its metrics."""
 from __future__ import annotations
 
 import argparse
@@ -13,12 +14,14 @@ __all__ = ["register", "execute", "format_metrics"]
 
 def register(subparsers) -> None:
     p = subparsers.add_parser("run", help="run a scenario and write its results directory",
-                              description="Run a co-simulation scenario; write signals.csv, metrics.json, "
-                                          "scenario.yaml and run.json into the results directory.")
+                              description="Run a co-simulation scenario; write signals.csv (or signals.npy), "
+                                          "metrics.json, scenario.yaml and run.json into the results directory.")
     p.add_argument("scenario", help="scenario YAML file or shipped scenario name (lpmsm scenarios)")
     p.add_argument("--out", metavar="DIR", help="results directory (default results/<scenario name>)")
     p.add_argument("--set", dest="overrides", metavar="FMU.VAR=VALUE", action="append", default=[],
                    help="override a start value (repeatable), e.g. --set plant.M=13.65")
+    p.add_argument("--format", dest="record_format", choices=("csv", "npy"), default=None,
+                   help="record signals.csv or signals.npy (default: the scenario's record.format, else csv)")
     add_fmu_dir_option(p)
     p.add_argument("--quiet", action="store_true", help="no progress line")
     p.set_defaults(execute=execute)
@@ -48,7 +51,7 @@ def execute(args: argparse.Namespace) -> int:
 
     try:
         run = run_scenario(args.scenario, args.out, overrides=args.overrides, fmu_dir=args.fmu_dir,
-                           progress=None if args.quiet else progress)
+                           progress=None if args.quiet else progress, record_format=args.record_format)
     finally:
         if shown:
             print(file=sys.stderr)

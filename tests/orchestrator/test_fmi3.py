@@ -54,9 +54,8 @@ def test_fmi3_fmu_runs_with_fmi2_fmus(tmp_path, clock_fmu, c_fmi3_fmu):
     assert r.metadata["fmus"]["gain"]["fmi_version"] == "3.0"
 
 
-def test_fmi3_enumeration_float32_and_int64_are_exchanged(tmp_path, clock_fmu, c_fmi3_fmu):
-    """Enumeration through the Int64 functions (FMI 3.0), Float32 and Int64 beyond the Int32 range."""
-    path = write_scenario(tmp_path / "types.yaml", f"""
+def types_scenario(tmp_path, clock_fmu, c_fmi3_fmu):
+    return write_scenario(tmp_path / "types.yaml", f"""
         stop_time: 0.004
         master: {{order: [clock, gain]}}
         fmus:
@@ -68,6 +67,11 @@ def test_fmi3_enumeration_float32_and_int64_are_exchanged(tmp_path, clock_fmu, c
           boost: {{at: 2 ms, set: gain.mode, value: 7}}
         record: {{interval: 1 ms, variables: [gain.mode_out, gain.y32, gain.big]}}
         """)
+
+
+def test_fmi3_enumeration_float32_and_int64_are_exchanged(tmp_path, clock_fmu, c_fmi3_fmu):
+    """Enumeration through the Int64 functions (FMI 3.0), Float32 and Int64 beyond the Int32 range."""
+    path = types_scenario(tmp_path, clock_fmu, c_fmi3_fmu)
     r = load_result(run_scenario(path, tmp_path / "out").out_dir)
     assert list(r["gain.mode_out"]) == [0, 1, 1, 7, 7]
     assert list(r["gain.big"]) == [0] + [2**40 + n for n in range(1, 5)]
@@ -79,6 +83,19 @@ def test_fmi3_enumeration_float32_and_int64_are_exchanged(tmp_path, clock_fmu, c
                                             r"does not exchange"):
         run_scenario(write_scenario(tmp_path / "bad.yaml", path.read_text().replace(
             "boost: {at: 2 ms, set: gain.mode, value: 7}", "bad: {at: 2 ms, set: gain.vec, value: 7}")), tmp_path / "b")
+
+
+def test_fmi3_int64_is_stored_exactly_in_npy(tmp_path, clock_fmu, c_fmi3_fmu):
+    import numpy as np
+
+    from lpmsm.orchestrator.results import export_csv
+
+    path = types_scenario(tmp_path, clock_fmu, c_fmi3_fmu)
+    csv_run = run_scenario(path, tmp_path / "csv")
+    npy_run = run_scenario(path, tmp_path / "npy", record_format="npy")
+    raw = np.load(npy_run.out_dir / "signals.npy")
+    assert raw.dtype["gain.big"].str == "<i8" and raw["gain.big"].tolist() == [0] + [2**40 + n for n in range(1, 5)]
+    assert export_csv(npy_run.out_dir, tmp_path / "e.csv").read_bytes() == (csv_run.out_dir / "signals.csv").read_bytes()
 
 
 def test_default_record_warns_about_what_it_cannot_record(tmp_path, c_fmi3_fmu, capsys):
