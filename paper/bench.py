@@ -18,6 +18,9 @@ Cases
     :class:`~lpmsm.orchestrator.master.Master` ``.run([CsvRecorder])`` on freshly
     constructed units, the scenario as shipped (Gauss-Seidel) and the same plan with
     ``master.algorithm: jacobi``; the time is ``RunStats.wall_time``.
+``orchestrator-gs-npy``
+    The Gauss-Seidel case recording with :class:`~lpmsm.orchestrator.results.NpyRecorder`
+    (``record.format: npy``) instead.
 ``libcosim``, ``libcosim-pinned``
     libcosim (libcosimpy 0.0.6) with the same FMU files, connections, start values and
     external inputs (an override manipulator holding each input's value at t = 0, refused
@@ -29,14 +32,15 @@ Cases
     ``lpmsm run fig7d-proposed --quiet --out TMP`` as a new process, wall time.
 ``recorder``
     :class:`~lpmsm.orchestrator.results.CsvRecorder` writing rows of Fig. 7d's 13 recorded
-    columns (values taken from the Gauss-Seidel run), microseconds per row.
+    columns (values taken from the Gauss-Seidel run), microseconds per row; ``recorder-npy``:
+    the same rows with :class:`~lpmsm.orchestrator.results.NpyRecorder` (including its chunk writes).
 
 With ``memory=True`` also the growth of the resident set (``VmRSS``) from a 1 s to a
 100 s Fig. 7d run recorded every 0.1 s.
 
 Trajectory checks: each timed run's ``plant.x`` at every tick is compared with a
 reference before any time is reported: the floor, the cold start and every Gauss-Seidel run
-with the first Gauss-Seidel run, every Jacobi run with the first, bit for bit (a failure raises
+with the first Gauss-Seidel run (the ``npy`` one too), every Jacobi run with the first, bit for bit (a failure raises
 :class:`BenchError`); libcosim with the orchestrator's Jacobi run: the maximum difference is
 reported, and above :data:`LIBCOSIM_TOLERANCE` libcosim's time and the speedup are withheld.
 """
@@ -61,8 +65,10 @@ from typing import Any, Callable, Sequence
 from lpmsm.orchestrator.errors import CosimError, FmuError
 from lpmsm.orchestrator.fmu_unit import FmuUnit
 from lpmsm.orchestrator.master import Master
-from lpmsm.orchestrator.results import CsvRecorder
-from lpmsm.orchestrator.runner import Session, initial_inputs, prepare
+import numpy as np
+
+from lpmsm.orchestrator.results import CsvRecorder, NpyRecorder
+from lpmsm.orchestrator.runner import Session, initial_inputs, prepare, record_fields
 from lpmsm.orchestrator.scenario_files import load_merged
 from lpmsm.orchestrator.scenario_parse import parse_scenario
 from lpmsm.orchestrator.plugins import find_scenario
@@ -350,18 +356,21 @@ def _csv_rows(path: Path) -> list[list[float]]:
         return [[float(v) for v in row[1:]] for row in reader]
 
 
-def run_orchestrator(setup: Setup, csv_path: Path) -> tuple[float, list[float]]:
-    """``Master(units, plan).run([CsvRecorder(csv_path)])`` on fresh units: (wall time, plant.x rows)."""
+def run_orchestrator(setup: Setup, csv_path: Path, *, npy: bool = False) -> tuple[float, list[float]]:
+    """``Master(units, plan).run([CsvRecorder(csv_path)])`` on fresh units: (wall time, plant.x rows);
+    ``npy``: with ``NpyRecorder`` writing ``csv_path`` (an ``.npy`` file) instead."""
     units = _units(setup)
     try:
         master = Master(units, setup.plan)
-        recorder = CsvRecorder(csv_path)
+        recorder = NpyRecorder(csv_path, record_fields(setup)) if npy else CsvRecorder(csv_path)
         try:
             stats = master.run([recorder])
         finally:
             recorder.close()
     finally:
         _close(units)
+    if npy:
+        return stats.wall_time, np.load(csv_path)[".".join(TRAJECTORY)].tolist()
     return stats.wall_time, _csv_column(csv_path, ".".join(TRAJECTORY))
 
 
@@ -540,15 +549,17 @@ def run_cold_start(out: Path, *, fmu_dir: Path | str | None = None) -> tuple[flo
 
 
 def recorder_us_per_row(path: Path, columns: Sequence[str], rows: Sequence[Sequence[float]],
-                        n: int = RECORDER_ROWS) -> float:
-    """Microseconds per row of :class:`CsvRecorder` writing ``n`` rows (``rows`` cycled) to ``path``."""
-    recorder = CsvRecorder(path)
+                        n: int = RECORDER_ROWS, *, npy: bool = False) -> float:
+    """Microseconds per row of :class:`CsvRecorder` (``npy``: :class:`NpyRecorder`, float64 columns)
+    writing ``n`` rows (``rows`` cycled) to ``path``, from the first row to the last one written to the file."""
+    recorder = NpyRecorder(path, ["<f8"] * len(columns)) if npy else CsvRecorder(path)
     try:
         recorder.start(columns)
         width = len(rows)
         t0 = time.perf_counter()
         for k in range(n):
             recorder.observe(k * 1e-3, rows[k % width])
+        recorder.close()
         seconds = time.perf_counter() - t0
     finally:
         recorder.close()
@@ -628,8 +639,8 @@ def run_bench(repeat: int = 5, *, memory: bool = False, fmu_dir: Path | str | No
     steps = plan.stop * len(plan.steps)
     sim_s = float(plan.stop * plan.base)
     skip = libcosim_unavailable()
-    names = ["floor", "orchestrator-gs", "orchestrator-jacobi", "libcosim", "libcosim-pinned", "reused-run",
-             "reused-run-loop", "cold-start", "recorder"]
+    names = ["floor", "orchestrator-gs", "orchestrator-gs-npy", "orchestrator-jacobi", "libcosim", "libcosim-pinned",
+             "reused-run", "reused-run-loop", "cold-start", "recorder", "recorder-npy"]
     times: dict[str, list[float]] = {name: [] for name in names if skip is None or not name.startswith("libcosim")}
     checks: dict[str, dict] = {}
     placements: dict[str, dict] = {}
@@ -658,6 +669,10 @@ def run_bench(repeat: int = 5, *, memory: bool = False, fmu_dir: Path | str | No
             check("floor", xs, ref_gs, "orchestrator-gs")
             times["floor"].append(seconds)
 
+            seconds, xs = run_orchestrator(gs, tmp / "gs.npy", npy=True)
+            check("orchestrator-gs-npy", xs, ref_gs, "orchestrator-gs")
+            times["orchestrator-gs-npy"].append(seconds)
+
             seconds, xs = run_orchestrator(jacobi, tmp / "jacobi.csv")
             ref_jacobi = xs if ref_jacobi is None else ref_jacobi
             check("orchestrator-jacobi", xs, ref_jacobi, "round 1")
@@ -678,19 +693,21 @@ def run_bench(repeat: int = 5, *, memory: bool = False, fmu_dir: Path | str | No
             check("cold-start", xs, ref_gs, "orchestrator-gs")
             times["cold-start"].append(seconds)
 
-            times["recorder"].append(recorder_us_per_row(tmp / "recorder.csv", [f"{u}.{v}" for u, v in plan.record],
-                                                         rows))
+            columns = [f"{u}.{v}" for u, v in plan.record]
+            times["recorder"].append(recorder_us_per_row(tmp / "recorder.csv", columns, rows))
+            times["recorder-npy"].append(recorder_us_per_row(tmp / "recorder.npy", columns, rows, npy=True))
         mem = None
         if memory:
             say("memory: 1 s and 100 s runs")
             mem = memory_growth(tmp, fmu_dir=fmu_dir)
 
     labels = {"floor": "raw floor (fmpy pointers, GS)", "orchestrator-gs": "orchestrator Gauss-Seidel",
+              "orchestrator-gs-npy": "orchestrator Gauss-Seidel, npy",
               "orchestrator-jacobi": "orchestrator Jacobi", "libcosim": "libcosim fixed-step, unpinned",
               "libcosim-pinned": "libcosim fixed-step, pinned to 1 CPU",
               "reused-run": "whole reused run (Session.run)", "reused-run-loop": "its master loop",
               "cold-start": "cold start `lpmsm run`",
-              "recorder": "CsvRecorder, 13 columns"}
+              "recorder": "CsvRecorder, 13 columns", "recorder-npy": "NpyRecorder, 13 columns"}
     cases = {}
     floor_min = min(times["floor"])
     for name, runs in times.items():
@@ -702,8 +719,9 @@ def run_bench(repeat: int = 5, *, memory: bool = False, fmu_dir: Path | str | No
             if name in placements:
                 cases[name]["cpu_placement"] = placements[name]
             continue
-        timing = CaseTiming(name=name, label=labels[name], runs=tuple(runs), unit="us/row" if name == "recorder" else "s",
-                            fmu_steps=0 if name in ("recorder", "cold-start") else steps, check=checks.get(name, {}))
+        per_row = name.startswith("recorder")
+        timing = CaseTiming(name=name, label=labels[name], runs=tuple(runs), unit="us/row" if per_row else "s",
+                            fmu_steps=0 if per_row or name == "cold-start" else steps, check=checks.get(name, {}))
         entry = {"label": timing.label, "unit": timing.unit, "min": timing.min, "median": timing.median,
                  "runs": list(timing.runs)}
         if timing.fmu_steps:
@@ -711,7 +729,7 @@ def run_bench(repeat: int = 5, *, memory: bool = False, fmu_dir: Path | str | No
                          ratio_to_floor=timing.min / floor_min)
         if name == "cold-start":
             entry["command"] = " ".join([*lpmsm_command(), "run", SCENARIO, "--quiet", "--out", "TMP"])
-        if name == "recorder":
+        if per_row:
             entry["rows_per_run"] = RECORDER_ROWS
         if timing.check:
             entry["trajectory"] = timing.check
@@ -724,10 +742,12 @@ def run_bench(repeat: int = 5, *, memory: bool = False, fmu_dir: Path | str | No
         "scenario": SCENARIO, "simulated_s": sim_s, "fmu_steps_per_run": steps, "repeat": repeat,
         "interleaved": True, "machine": machine_info(),
         "ratio_to_floor": gs_min / floor_min,
+        "ratio_to_floor_npy": cases["orchestrator-gs-npy"]["min"] / floor_min,
         "us_per_fmu_step": 1e6 * gs_min / steps,
         "real_time_factor": sim_s / gs_min,
         "cold_start_s": cases["cold-start"]["min"],
         "recorder_us_per_row": cases["recorder"]["min"],
+        "recorder_us_per_row_npy": cases["recorder-npy"]["min"],
         "reuse_run_s": cases["reused-run"]["min"],
         "run_overhead_ratio": cases["reused-run"]["min"] / cases["reused-run-loop"]["min"],
         "cases": cases,
@@ -776,7 +796,9 @@ def format_table(result: dict) -> str:
         lines.append(f"{c['label']:38s} {c['min'] * scale:9.3f} {c['median'] * scale:9.3f} {unit:6s} {per} {ratio}  "
                      f"{text}".rstrip())
     lines += ["",
-              f"ratio to floor (orchestrator GS min / floor min): {result['ratio_to_floor']:.2f}",
+              f"ratio to floor (orchestrator GS min / floor min): {result['ratio_to_floor']:.2f} recording CSV, "
+              f"{result['ratio_to_floor_npy']:.2f} recording npy",
+              f"recorder: {result['recorder_us_per_row']:.2f} us/row CSV, {result['recorder_us_per_row_npy']:.2f} us/row npy",
               f"real-time factor (GS): {result['real_time_factor']:.2f} simulated s per wall s; "
               f"{result['us_per_fmu_step']:.2f} us per FMU step"]
     if "skipped" in result:

@@ -8,6 +8,7 @@ import json
 import math
 import re
 
+import numpy as np
 import pytest
 
 from lpmsm.orchestrator.cli import main
@@ -15,8 +16,8 @@ from lpmsm.orchestrator.master import Action
 from lpmsm.paper import bench
 
 LIBCOSIM_SKIP = bench.libcosim_unavailable()
-KEYS = ("ratio_to_floor", "us_per_fmu_step", "real_time_factor", "cold_start_s", "recorder_us_per_row", "reuse_run_s",
-        "run_overhead_ratio")
+KEYS = ("ratio_to_floor", "ratio_to_floor_npy", "us_per_fmu_step", "real_time_factor", "cold_start_s",
+        "recorder_us_per_row", "recorder_us_per_row_npy", "reuse_run_s", "run_overhead_ratio")
 LOOP_CASES = ("floor", "orchestrator-gs", "orchestrator-jacobi")
 
 
@@ -47,6 +48,9 @@ def test_the_json_has_the_headline_keys_as_finite_positive_numbers(result):
 def test_headline_numbers_are_the_cases_minima(result):
     cases = result["cases"]
     assert result["ratio_to_floor"] == cases["orchestrator-gs"]["min"] / cases["floor"]["min"]
+    assert result["ratio_to_floor_npy"] == cases["orchestrator-gs-npy"]["min"] / cases["floor"]["min"]
+    assert result["recorder_us_per_row_npy"] == cases["recorder-npy"]["min"]
+    assert cases["orchestrator-gs-npy"]["trajectory"]["bit_identical"]
     assert result["us_per_fmu_step"] == 1e6 * cases["orchestrator-gs"]["min"] / 1500
     assert result["real_time_factor"] == 0.5 / cases["orchestrator-gs"]["min"]
     assert result["cold_start_s"] == cases["cold-start"]["min"]
@@ -173,6 +177,9 @@ def test_recorder_rows_are_written(tmp_path):
     assert bench.recorder_us_per_row(tmp_path / "r.csv", columns, [[0.1 * i for i in range(13)]], n=50) > 0
     lines = (tmp_path / "r.csv").read_text().splitlines()
     assert len(lines) == 51 and lines[0].split(",") == ["time", *columns]
+    assert bench.recorder_us_per_row(tmp_path / "r.npy", columns, [[0.1 * i for i in range(13)]], n=50, npy=True) > 0
+    data = np.load(tmp_path / "r.npy")
+    assert data.dtype.names == ("time", *columns) and data["u.v3"].tolist() == [0.1 * 3] * 50
 
 
 @pytest.mark.skipif(LIBCOSIM_SKIP is not None, reason=f"libcosim case not runnable: {LIBCOSIM_SKIP}")
