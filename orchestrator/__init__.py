@@ -18,7 +18,7 @@ _API = {
     "run_scenario": "runner", "Session": "runner", "prepare": "runner", "RunResult": "runner", "version": "runner",
     "load_scenario": "scenario_parse", "parse_scenario": "scenario_parse",
     "Scenario": "scenario",
-    "load_result": "results", "Result": "results",
+    "load_result": "results", "Result": "results", "export_csv": "results",
     "plot_results": "plotting", "Panel": "plotting",
     "Plugin": "plugins", "default_fmu_dir": "plugins",
     "scenario_names": "plugins", "find_scenario": "plugins", "provide_fmu": "plugins",
