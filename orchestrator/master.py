@@ -213,7 +213,10 @@ class Master:
         self.slots = [_Slot(name, self.units[name], n) for name, n in plan.steps]
         by_name = {s.name: s for s in self.slots}
         position = {s.name: i for i, s in enumerate(self.slots)}
-        for link in plan.links:
+        # each unit's inputs: first those read straight from the signal table (one itemgetter),
+        # then delayed or scaled connections and external signals (a function each)
+        plain = [link for link in plan.links if not link.delay and (link.gain, link.offset) == (1.0, 0.0)]
+        for link in plain + [link for link in plan.links if link not in plain]:
             _add(by_name[link.src_unit].outputs, link.src_var)
             by_name[link.dst_unit].inputs.append(link.dst_var)
         for drive in plan.drives:
@@ -268,11 +271,9 @@ class Master:
             if all(var in direct[slot.name] for var in slot.inputs):
                 slot.read = _direct_reader(sig, [direct[slot.name][v] for v in slot.inputs])
             else:
-                fns = [readers[slot.name].get(v) or _plain(sig, direct[slot.name][v]) for v in slot.inputs]
-                if len(fns) == 1:
-                    slot.read = lambda k, t, f=fns[0]: (f(k, t),)
-                else:
-                    slot.read = lambda k, t, fns=fns: [f(k, t) for f in fns]
+                first = [direct[slot.name][v] for v in slot.inputs if v in direct[slot.name]]
+                fns = [readers[slot.name][v] for v in slot.inputs if v not in direct[slot.name]]
+                slot.read = _mixed_reader(sig, first, fns)
 
         self._schedule = self._build_schedule(gs)
 
@@ -401,8 +402,24 @@ def _direct_reader(sig: list, indices: list[int]) -> Callable[[int, float], Sequ
     return lambda k, t: get(sig)
 
 
-def _plain(sig: list, i: int) -> Callable[[int, float], Any]:
-    return lambda k, t: sig[i]
+def _mixed_reader(sig: list, indices: list[int], fns: list[Callable]) -> Callable[[int, float], Sequence[Any]]:
+    """Reader of the table entries ``indices`` followed by the values of ``fns(k, t)``."""
+    if not indices:
+        if len(fns) == 1:
+            f = fns[0]
+            return lambda k, t: (f(k, t),)
+        return lambda k, t: [f(k, t) for f in fns]
+    get = operator.itemgetter(*indices)
+    if len(indices) == 1:
+        i = indices[0]
+        if len(fns) == 1:
+            f = fns[0]
+            return lambda k, t: (sig[i], f(k, t))
+        return lambda k, t: (sig[i], *[f(k, t) for f in fns])
+    if len(fns) == 1:
+        f = fns[0]
+        return lambda k, t: (*get(sig), f(k, t))
+    return lambda k, t: (*get(sig), *[f(k, t) for f in fns])
 
 
 def _scaled(sig: list, i: int, g: float, o: float) -> Callable[[int, float], Any]:
