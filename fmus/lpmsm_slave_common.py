@@ -109,7 +109,8 @@ class GuardedSlave(Fmi2Slave):
         self._tunable_getter = _values_getter(())
         self._tunable_applied: tuple | None = None
         self._real_getters: dict[tuple[int, ...], object] = {}
-        self._real_setters: dict[tuple[int, ...], tuple[str, ...] | None] = {}
+        self._real_setters: dict[tuple[int, ...], tuple[tuple[str, ...], bool] | None] = {}
+        self._parameters_set = True   # a parameter may have been set since the last check (see _parameters_pending)
 
     # pythonfmu's fmi2GetReal/fmi2SetReal callbacks call one getter or setter closure per variable;
     # these do the same for a whole batch with one attrgetter, built once per value-reference list.
@@ -124,13 +125,52 @@ class GuardedSlave(Fmi2Slave):
 
     def set_real(self, vrs, values):
         key = tuple(vrs)
-        names = self._real_setters.get(key, False)
-        if names is False:
-            names = self._real_setters[key] = self._batch_names(key, setter=True)
-        if names is None:
+        batch = self._real_setters.get(key, False)
+        if batch is False:
+            names = self._batch_names(key, setter=True)
+            batch = self._real_setters[key] = None if names is None else (names, self._has_parameter(key))
+        if batch is None:
+            self._parameters_set = True
             return super().set_real(vrs, values)
+        names, parameters = batch
+        if parameters:
+            self._parameters_set = True
         for name, value in zip(names, values):
             setattr(self, name, value)
+
+    # Every other way an FMI host can change a parameter marks the parameters as set.
+    def set_integer(self, vrs, values):
+        self._parameters_set = True
+        return super().set_integer(vrs, values)
+
+    def set_boolean(self, vrs, values):
+        self._parameters_set = True
+        return super().set_boolean(vrs, values)
+
+    def set_string(self, vrs, values):
+        self._parameters_set = True
+        return super().set_string(vrs, values)
+
+    def _set_fmu_state(self, state):
+        self._parameters_set = True
+        return super()._set_fmu_state(state)
+
+    def _has_parameter(self, vrs: tuple[int, ...]) -> bool:
+        """True when one of the variables ``vrs`` is a parameter."""
+        return any(self.vars[vr].causality == Fmi2Causality.parameter for vr in vrs)
+
+    def _parameters_pending(self) -> bool:
+        """True when a parameter may have been set since :meth:`_parameters_checked` was last called.
+
+        The step guard runs :meth:`_fixed_change` and :meth:`_tunables_changed` only then: between two
+        steps that set no parameter both would find nothing (every fmi2Set* call that can reach a
+        parameter, and fmi2SetFMUstate, sets the flag).
+        """
+        return self._parameters_set
+
+    def _parameters_checked(self) -> None:
+        """The fixed parameters were found unchanged and the tunable ones applied: nothing pending."""
+        self._parameters_set = False
 
     def _batch_names(self, vrs: tuple[int, ...], *, setter: bool) -> tuple[str, ...] | None:
         """Attribute names of Real variables ``vrs``, or None where the standard path must serve."""
@@ -215,6 +255,8 @@ class SampledSlave(GuardedSlave):
         super().__init__(**kwargs)
         self._model = None
         self._error = None    # initialization failure, reported again at every step
+        self._step_h = None   # the last accepted communication step [s] and its number of samples
+        self._step_n = 0
 
     @abstractmethod
     def _params(self):
@@ -230,9 +272,10 @@ class SampledSlave(GuardedSlave):
     def _sample(self, *, commit: bool) -> str | None:
         """Check the inputs and publish the current sample; return a reason when refused."""
         u = self._input_values(self)
-        for name, value in zip(self.input_names, u):
-            if not math.isfinite(value):
-                return f"input {name} is not finite ({value!r})"
+        if not math.isfinite(sum(u)):  # a non-finite input makes the sum inf or nan (so may an overflow): look closer
+            for name, value in zip(self.input_names, u):
+                if not math.isfinite(value):
+                    return f"input {name} is not finite ({value!r})"
         return self._publish(u, commit=commit)
 
     def _fail(self, reason: str) -> bool:
@@ -242,6 +285,8 @@ class SampledSlave(GuardedSlave):
     def exit_initialization_mode(self):
         try:
             self._freeze_parameters()
+            self._parameters_checked()
+            self._step_h = None
             self._model = self.model_class(self._params())
             self._error = None
             self._sample(commit=False)
@@ -253,17 +298,25 @@ class SampledSlave(GuardedSlave):
         try:
             if self._error is not None:
                 return self._fail(self._error)
-            reason = self._fixed_change()
-            if reason is not None:
-                return self._fail(f"{reason} (at t={current_time!r} s)")
-            Ts = self._model.params.Ts
-            n = samples_in(step_size, Ts)
-            if n is None:
-                return self._fail(f"communication step {step_size!r} s at t={current_time!r} s is not a whole "
-                                  f"multiple of the sample period Ts={Ts!r} s the filters are discretized for")
-            if self._tunables_changed():
-                self._model.retune(self._params())
-                self._tunables_applied()
+            pending = self._parameters_pending()
+            if pending:
+                reason = self._fixed_change()
+                if reason is not None:
+                    return self._fail(f"{reason} (at t={current_time!r} s)")
+            if step_size == self._step_h:  # the step of last time: the same number of samples (Ts is fixed)
+                n = self._step_n
+            else:
+                Ts = self._model.params.Ts
+                n = samples_in(step_size, Ts)
+                if n is None:
+                    return self._fail(f"communication step {step_size!r} s at t={current_time!r} s is not a whole "
+                                      f"multiple of the sample period Ts={Ts!r} s the filters are discretized for")
+                self._step_h, self._step_n = step_size, n
+            if pending:
+                if self._tunables_changed():
+                    self._model.retune(self._params())
+                    self._tunables_applied()
+                self._parameters_checked()
             if n == 1:
                 reason = self._sample(commit=True)
             else:

@@ -77,6 +77,10 @@ class LpmsmPlant(slave.GuardedSlave):
         self._disc: model.Discretization | None = None
         self._t0 = 0.0
         self._failure = ""
+        self._sensor = (False, 1e-6, 0.0, 0.0, 0)  # (quantize, x_resolution, sigma_x, sigma_v, noise_seed)
+        self._step_h = None  # the last communication step [s], its length in ticks, and the whole ticks (or 0)
+        self._step_ticks = 0.0
+        self._step_whole = 0
 
         reg = self.register_variable
         reg(Real("iq_ref", causality=Fmi2Causality.input, variability=Fmi2Variability.continuous,
@@ -143,9 +147,12 @@ class LpmsmPlant(slave.GuardedSlave):
 
     def _publish(self) -> None:
         s = self._state
-        self.x, self.v = model.measured_outputs(
-            s, quantize=bool(self.quantize), resolution=float(self.x_resolution),
-            sigma_x=float(self.sigma_x), sigma_v=float(self.sigma_v), seed=int(self.noise_seed))
+        quantize, resolution, sigma_x, sigma_v, seed = self._sensor
+        if quantize or sigma_x > 0.0 or sigma_v > 0.0:
+            self.x, self.v = model.measured_outputs(s, quantize=quantize, resolution=resolution,
+                                                    sigma_x=sigma_x, sigma_v=sigma_v, seed=seed)
+        else:  # what measured_outputs returns without noise and quantization
+            self.x, self.v = s.x, s.v
         self.x_true, self.v_true, self.u_q = s.x, s.v, s.u
         self.iq = s.i
         self.f_e = self.Kt * s.i
@@ -163,6 +170,8 @@ class LpmsmPlant(slave.GuardedSlave):
         try:
             self._failure = ""
             self._freeze_parameters()
+            self._parameters_checked()
+            self._step_h = None
             self._disc = None
             self._refresh()
             if self.x_resolution <= 0.0 or not math.isfinite(self.x_resolution):
@@ -171,6 +180,9 @@ class LpmsmPlant(slave.GuardedSlave):
                     or not (math.isfinite(self.sigma_x) and math.isfinite(self.sigma_v))):
                 raise model.PlantParameterError(
                     f"sigma_x={self.sigma_x!r}, sigma_v={self.sigma_v!r} (expected finite, >= 0)")
+            # fixed parameters: a change after initialization is refused before _publish runs
+            self._sensor = (bool(self.quantize), float(self.x_resolution), float(self.sigma_x),
+                            float(self.sigma_v), int(self.noise_seed))
             self._publish()
         except Exception as exc:  # reported at the first do_step: a raise here would be fmi2Fatal
             self._failure = f"initialization failed: {type(exc).__name__}: {exc}"
@@ -180,10 +192,14 @@ class LpmsmPlant(slave.GuardedSlave):
         try:
             if self._failure:
                 return self._refuse(self._failure, Fmi2Status.error)
-            reason = self._fixed_change()
-            if reason is not None:
-                return self._refuse(f"{reason} (at t={current_time!r} s)", Fmi2Status.error)
-            d = self._refresh()
+            if self._parameters_pending():
+                reason = self._fixed_change()
+                if reason is not None:
+                    return self._refuse(f"{reason} (at t={current_time!r} s)", Fmi2Status.error)
+                d = self._refresh()
+                self._parameters_checked()
+            else:
+                d = self._disc
             s = self._state
             f_ci = d.params.f_ci
             own = self._t0 + (s.tick + s.frac) / f_ci
@@ -197,7 +213,14 @@ class LpmsmPlant(slave.GuardedSlave):
             if not (math.isfinite(iq_ref) and math.isfinite(f_load)):
                 return self._refuse(
                     f"non-finite input at t={current_time!r} s: iq_ref={iq_ref!r} A, f_load={f_load!r} N")
-            model.advance(s, d, iq_ref, f_load, model.ticks_in(step_size, f_ci))
+            if step_size != self._step_h:  # a new step length: its ticks, once
+                ticks = model.ticks_in(step_size, f_ci)
+                whole = int(ticks) if math.isfinite(ticks) and ticks >= 1.0 and ticks == int(ticks) else 0
+                self._step_h, self._step_ticks, self._step_whole = step_size, ticks, whole
+            if self._step_whole and s.frac == 0.0:  # whole ticks from a tick boundary: what advance runs
+                model.step_ticks(s, d, iq_ref, f_load, self._step_whole)
+            else:
+                model.advance(s, d, iq_ref, f_load, self._step_ticks)
             self._publish()
             return True
         except Exception as exc:

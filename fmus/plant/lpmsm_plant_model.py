@@ -47,6 +47,7 @@ from __future__ import annotations
 import math
 import random
 from dataclasses import dataclass
+from itertools import repeat
 
 import numpy as np
 
@@ -301,33 +302,39 @@ def step_ticks(s: PlantState, d: Discretization, iq_ref: float, f_load: float, n
     """
     p = d.params
     ic = min(max(iq_ref, -p.i_max), p.i_max)
-    p00, p01, p02, p10, p11, p12, p20, p21, p22 = d.phi
+    _, p01, p02, _, p11, p12, _, p21, p22 = d.phi   # phi's first column is [1, 0, 0]: x does not feed back
     g00, g01, g10, g11, g20, g21 = d.gam
     x, v, i = s.x, s.v, s.i
+    # The products of held inputs with Gamma are the same at every tick: computed once, they are
+    # the same floats, added in the same order, so the result is bit-identical to the plain loop.
     if p.ideal_current_loop:
         fn = p.Kt * ic - f_load
-        for _ in range(n):
-            x, v = x + p01 * v + g00 * fn, p11 * v + g10 * fn
+        gx, gv = g00 * fn, g10 * fn          # Gamma [F_net]
+        for _ in repeat(None, n):
+            x, v = x + p01 * v + gx, p11 * v + gv
         i = ic
     else:
         w, u = s.w, s.u
         kp, kiT, umax = d.kp_tustin, d.ki_T, p.u_max
-        for _ in range(n):
-            e = ic - i
-            u = w + kp * e
+        umin = -umax
+        lx, lv, li = g01 * f_load, g11 * f_load, g21 * f_load   # Gamma[:, 1] f_L
+        for _ in repeat(None, n):
+            e = ic - i                        # e_k = sat(iq*) - iq(t_k)
+            u = w + kp * e                    # u_k = w_k + (Kp + Ki T/2) e_k, then sat_umax
             if u > umax:
                 u = umax
-                if e < 0.0:
+                if e < 0.0:                   # clamping anti-windup: integrate only out of saturation
                     w += kiT * e
-            elif u < -umax:
-                u = -umax
+            elif u < umin:
+                u = umin
                 if e > 0.0:
                     w += kiT * e
             else:
-                w += kiT * e
-            x, v, i = (x + p01 * v + p02 * i + g00 * u + g01 * f_load,
-                       p11 * v + p12 * i + g10 * u + g11 * f_load,
-                       p21 * v + p22 * i + g20 * u + g21 * f_load)
+                w += kiT * e                  # w_(k+1) = w_k + Ki T e_k
+            # z_(k+1) = Phi z_k + Gamma [u_k, f_L]
+            x, v, i = (x + p01 * v + p02 * i + g00 * u + lx,
+                       p11 * v + p12 * i + g10 * u + lv,
+                       p21 * v + p22 * i + g20 * u + li)
         s.w, s.u = w, u
     s.x, s.v, s.i = x, v, i
     s.tick += n
