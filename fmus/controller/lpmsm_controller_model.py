@@ -182,7 +182,8 @@ class TwoDofController:
         Gains, plant estimates and sample period.
     """
 
-    __slots__ = ("params", "filters", "_w1", "_w2", "_integral", "_e_prev", "_k2", "_k1")
+    __slots__ = ("params", "filters", "_w1", "_w2", "_integral", "_e_prev", "_k2", "_k1", "_g", "_gKv",
+                 "_half_Ts_Kpi", "_KxKv")
 
     def __init__(self, params: ControllerParams) -> None:
         self.params = params
@@ -191,7 +192,16 @@ class TwoDofController:
         self._w2 = 0.0        # w_{k-2}, m
         self._integral = 0.0  # Tustin integral of Kpi e_V up to the previous sample, V
         self._e_prev = 0.0    # previous position error e_V, V
-        self._k2, self._k1 = design.ffc_derivative_weights(params.plant, params.Kvp)
+        self._constants(params)
+
+    def _constants(self, params: ControllerParams) -> None:
+        """Products of parameters that every sample uses, computed once (the same floats as inline)."""
+        plant = params.plant
+        self._k2, self._k1 = design.ffc_derivative_weights(plant, params.Kvp)
+        self._g = params.Kvp * plant.Kt * plant.Kx        # Kvp Kt Kx, the denominator of eq. (11)'s weights
+        self._gKv = self._g * plant.Kv                    # Kvp Kt Kx Kv (evaluated left to right: the same float)
+        self._half_Ts_Kpi = 0.5 * params.Ts * params.Kpi  # Tustin integral gain Kpi Ts/2
+        self._KxKv = params.Kx * params.Kv                # sensed velocity per m/s, V/(m/s)
 
     def retune(self, params: ControllerParams) -> None:
         """Switch to new tunable parameters, keeping every filter state.
@@ -201,7 +211,7 @@ class TwoDofController:
         of a fixed parameter before it reaches the model.
         """
         self.params = params
-        self._k2, self._k1 = design.ffc_derivative_weights(params.plant, params.Kvp)
+        self._constants(params)
 
     def ffc_weights(self, dM_hat: float, dD_hat: float) -> tuple[float, float]:
         """Feedforward weights ``(k2, k1)`` in use for the given identified changes.
@@ -222,7 +232,9 @@ class TwoDofController:
         if not M_eq > 0.0:
             raise ValueError(f"adapted equivalent mass M_eq = M + (1-w) dM_hat = {M_eq!r} kg "
                              f"is not positive (dM_hat={dM_hat!r} kg)")
-        return design.ffc_derivative_weights(p.plant, p.Kvp, M_eq, p.D + c * dD_hat)
+        # design.ffc_derivative_weights(p.plant, p.Kvp, M_eq, D_eq), with its products precomputed
+        g = self._g
+        return M_eq / g, (p.D + c * dD_hat + self._gKv) / g
 
     def step(self, x_cmd: float, x: float, v: float, dM_hat: float = 0.0,
              dD_hat: float = 0.0, *, commit: bool = True) -> tuple[float, float, float]:
@@ -263,9 +275,9 @@ class TwoDofController:
         v_ff = p.Kx * (k2 * y2 + k1 * y1)
         e_x = x_ref - x
         e_v = p.Kx * e_x
-        integral = self._integral + 0.5 * p.Ts * p.Kpi * (e_v + self._e_prev)
+        integral = self._integral + self._half_Ts_Kpi * (e_v + self._e_prev)
         v_star = v_ff + p.Kpp * e_v + integral
-        iq_c = p.Kvp * (v_star - p.Kx * p.Kv * v)
+        iq_c = p.Kvp * (v_star - self._KxKv * v)
         if commit:
             self._w2 = w1
             self._w1 = w0

@@ -106,7 +106,7 @@ class DisturbanceObserver(slave.SampledSlave):
     def _publish(self, u: tuple, *, commit: bool) -> str | None:
         """Set the outputs of the sample with inputs ``u``; return a reason when refused."""
         y = self._model.step(*u, commit=commit)
-        if not all(map(math.isfinite, y)):
+        if not math.isfinite(sum(y)) and not all(map(math.isfinite, y)):  # the sum: one check when all are finite
             return f"non-finite output (iq_ref, iq_comp, eps_d, eps_id, dM_hat, dD_hat) = {y!r}"
         self.iq_ref, self.iq_comp, self.eps_d, self.eps_id, self.dM_hat, self.dD_hat = y
         return None

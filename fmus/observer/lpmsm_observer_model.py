@@ -220,7 +220,8 @@ class DisturbanceObserver:
     """
 
     __slots__ = ("params", "_c0", "_ca1", "_h0", "_h1", "_sG", "_sGi", "_sH", "_sW",
-                 "_gsc_comp", "_gsc_id", "_hist", "_hpos", "_first", "_x0", "_e_prev", "_sum", "_dM", "_dD", "_p11", "_p12", "_p22")
+                 "_gsc_comp", "_gsc_id", "_hist", "_hpos", "_first", "_x0", "_e_prev", "_sum", "_dM", "_dD", "_p11", "_p12", "_p22",
+                 "_half_Ts", "_hold")
 
     def __init__(self, params: ObserverParams) -> None:
         self.params = params
@@ -241,6 +242,8 @@ class DisturbanceObserver:
         self._p11 = params.p0_M
         self._p12 = 0.0
         self._p22 = params.p0_D
+        self._half_Ts = 0.5 * params.Ts                      # trapezoidal weight Ts/2, s
+        self._hold = params.Kt * 0.5 * params.Ts              # hold correction Kt Ts/2, N s/A (Kt, Ts fixed)
 
     def retune(self, params: ObserverParams) -> None:
         """Switch to new tunable parameters (``w``, ``excitation``, ``i_max``), keeping the state.
@@ -318,12 +321,12 @@ class DisturbanceObserver:
         """One RLS sample of eq. (39)-(41) on the integrated observer equation."""
         p = self.params
         x0 = x if self._first else self._x0
-        total = self._sum + 0.5 * p.Ts * (eps + self._e_prev)   # trapezoidal integral of eps_id, A s
+        total = self._sum + self._half_Ts * (eps + self._e_prev)   # trapezoidal integral of eps_id, A s
         dM, dD = self._dM, self._dD
         if abs(v) > p.excitation:
             y = p.Kt * (total + p.tau * eps)                    # eq. (39), N s
             if p.hold_correction:
-                y -= p.Kt * 0.5 * p.Ts * iq_ref
+                y -= self._hold * iq_ref                        # Kt (Ts/2) iq_ref
             f1 = v
             lam = p.lam
             if p.identify == IDENTIFY_MASS:
