@@ -191,7 +191,7 @@ class GuardedSlave(Fmi2Slave):
         get = attrgetter(*names)
         if len(names) == 1:
             return lambda obj: [float(get(obj))]
-        return lambda obj: [float(v) for v in get(obj)]
+        return lambda obj: list(map(float, get(obj)))   # map in C: no comprehension frame per call
 
     def _parameters_of(self, variability: Fmi2Variability) -> tuple[str, ...]:
         """Names of the registered parameters declared with ``variability``, in registration order."""
@@ -273,10 +273,17 @@ class SampledSlave(GuardedSlave):
         """Check the inputs and publish the current sample; return a reason when refused."""
         u = self._input_values(self)
         if not math.isfinite(sum(u)):  # a non-finite input makes the sum inf or nan (so may an overflow): look closer
-            for name, value in zip(self.input_names, u):
-                if not math.isfinite(value):
-                    return f"input {name} is not finite ({value!r})"
+            reason = self._input_problem(u)
+            if reason is not None:
+                return reason
         return self._publish(u, commit=commit)
+
+    def _input_problem(self, u: tuple) -> str | None:
+        """The reason naming the first non-finite input in ``u``, or None when all are finite."""
+        for name, value in zip(self.input_names, u):
+            if not math.isfinite(value):
+                return f"input {name} is not finite ({value!r})"
+        return None
 
     def _fail(self, reason: str) -> bool:
         self.log(f"{type(self).__name__}: {reason}", Fmi2Status.error)
@@ -317,8 +324,11 @@ class SampledSlave(GuardedSlave):
                     self._model.retune(self._params())
                     self._tunables_applied()
                 self._parameters_checked()
-            if n == 1:
-                reason = self._sample(commit=True)
+            if n == 1:  # _sample(commit=True), inlined: one Python call less per step
+                u = self._input_values(self)
+                reason = None if math.isfinite(sum(u)) else self._input_problem(u)
+                if reason is None:
+                    reason = self._publish(u, commit=True)
             else:
                 reason = self._samples(n)
             if reason is not None:

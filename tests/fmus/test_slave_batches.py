@@ -37,3 +37,29 @@ def test_a_batch_sets_what_each_variable_sets_alone(plant_fmu):
         assert s.fmu.getReal([vr["iq_ref"], vr["f_load"]]) == [1.5, 0.25]
     finally:
         s.close()
+
+
+def test_parameters_set_in_a_batch_with_inputs_are_checked_at_the_next_step(plant_fmu):
+    """The step guard checks parameters only after a set call that reached one: a batch mixing
+    inputs and parameters must arm it, the first time and after steps that set inputs only."""
+    ref, s = Slave(plant_fmu, name="ref"), Slave(plant_fmu, name="batched")
+    try:
+        vr = {v.name: v.valueReference for v in s.md.modelVariables}
+        both = [vr["iq_ref"], vr["M"]]
+        for k in range(8):
+            mass = 4.55 if k < 2 else (9.1 if k < 5 else 13.65)   # changed at k = 2 and again at k = 5
+            ref.set(M=mass, iq_ref=1.0)
+            ref.step(k * 1e-3, 1e-3)
+            s.fmu.setReal(both if k in (2, 5) else [vr["iq_ref"]], [1.0, mass] if k in (2, 5) else [1.0])
+            s.step(k * 1e-3, 1e-3)
+            assert s.get("x", "v", "iq") == ref.get("x", "v", "iq")
+        s.fmu.setReal([vr["iq_ref"], vr["R"]], [1.0, 5.0])          # a fixed parameter in the batch
+        status, log = s.refused_step(8e-3, 1e-3)
+        assert status == 2 and "R (4.25532 -> 5.0)" in log
+        status, _ = s.refused_step(8e-3, 1e-3)                       # refused again: still differs
+        assert status == 2
+        s.fmu.setReal([vr["R"]], [4.25532])
+        s.step(8e-3, 1e-3)
+    finally:
+        ref.close()
+        s.close()
