@@ -16,7 +16,11 @@ the slave refuses each step while one differs (logged with status error, the
 step returns ``False``, which pythonfmu returns as fmi2Discard; the state does
 not advance, so setting the value back lets the run go on).
 :meth:`GuardedSlave._tunables_changed` tells when a tunable parameter was set
-since its values were last applied.
+since its values were last applied.  Both comparisons run only when
+:meth:`GuardedSlave._parameters_pending`: after an ``fmi2Set*`` call that can
+reach a parameter (a batch naming one, any Integer, Boolean or String set, a
+restored FMU state), until a step found them in order; a step between two
+such calls skips them, and decides the same.
 
 pythonfmu 0.7.0 cannot refuse the set call itself: it ignores what
 ``set_real`` returns, and an exception there becomes fmi2Fatal.  So a change is

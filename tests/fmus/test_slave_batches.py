@@ -3,9 +3,13 @@ pythonfmu's closure per variable) give what pythonfmu's own path gives, and fall
 it must: a non-Real in the batch, a variable without a setter."""
 from __future__ import annotations
 
+import subprocess
+import sys
+from pathlib import Path
+
 import pytest
 
-from fmpy_slave import FMICallException, Slave
+from fmpy_slave import Slave
 
 
 @pytest.mark.parametrize("fixture", ["plant_fmu", "controller_fmu", "observer_fmu"])
@@ -19,12 +23,37 @@ def test_a_batch_reads_what_each_variable_reads_alone(request, fixture):
         assert batch == [s.fmu.getReal([vr])[0] for vr in vrs]
         assert s.fmu.getReal(vrs[::-1]) == batch[::-1]            # another list, another cached getter
         assert all(type(x) is float for x in batch)
-        others = [v.valueReference for v in s.md.modelVariables if v.type != "Real"]
-        if others:                                                # pythonfmu's TypeError: fmi2Error
-            with pytest.raises(FMICallException):
-                s.fmu.getReal([vrs[0], others[0]])
     finally:
         s.close()
+
+
+#: The child's script: fmi2GetReal of a batch with a non-Real variable fails (pythonfmu's TypeError).
+_MIXED_BATCH = '''
+import sys
+sys.path.insert(0, sys.argv[2])
+from fmpy_slave import FMICallException, Slave
+s = Slave(sys.argv[1])
+reals = [v.valueReference for v in s.md.modelVariables if v.type == "Real"]
+others = [v.valueReference for v in s.md.modelVariables if v.type != "Real"]
+s.step(0.0, 1e-3)
+try:
+    s.fmu.getReal([reals[0], others[0]])
+except FMICallException as exc:
+    print("refused", exc.status)
+else:
+    print("accepted")
+'''
+
+
+@pytest.mark.parametrize("fixture", ["plant_fmu", "controller_fmu", "observer_fmu"])
+def test_a_batch_with_a_non_real_variable_is_refused(request, fixture):
+    """In a child process: after pythonfmu 0.7.0's C wrapper turns the TypeError of ``get_real``
+    into an error status, the process's heap is corrupted (a segfault in a later garbage collection,
+    in most runs), so the check must not run inside the test session."""
+    fmu = request.getfixturevalue(fixture)
+    out = subprocess.run([sys.executable, "-c", _MIXED_BATCH, str(fmu), str(Path(__file__).parent)],
+                         capture_output=True, text=True, timeout=120)
+    assert out.stdout.splitlines()[:1] and out.stdout.splitlines()[0].startswith("refused"), out
 
 
 def test_a_batch_sets_what_each_variable_sets_alone(plant_fmu):
