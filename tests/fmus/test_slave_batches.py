@@ -1,10 +1,10 @@
 """The slaves' batched fmi2GetReal/fmi2SetReal (one attrgetter per value-reference list instead of
 pythonfmu's closure per variable) give what pythonfmu's own path gives.
 
-Not exercised here: a non-Real value reference in fmi2GetReal. The batch then falls back to
-pythonfmu's own ``get_real``, which raises TypeError as before; pythonfmu 0.7.0's C wrapper
-mishandles that exception and corrupts the host's memory (a segfault within 30 such calls,
-reproduction in docs/fmus.md), so no in-process test makes that call."""
+A non-Real value reference in fmi2GetReal falls back to pythonfmu's own ``get_real``, which raises
+TypeError as before; pythonfmu 0.7.0's C wrapper mishandles that exception and corrupts the host's
+memory (a segfault within 30 such calls, reproduction in docs/fmus.md), so that call is made in a
+child process only."""
 from __future__ import annotations
 
 import subprocess
