@@ -255,9 +255,14 @@ def write_refusal(out: Path, meta: dict) -> bool:
     return True
 
 
-def write_scenario(path: Path, resolved: dict | None) -> None:
-    """Write the resolved scenario mapping as YAML."""
-    path.write_text(yaml.safe_dump(resolved or {}, sort_keys=False), encoding="utf-8")
+def scenario_text(resolved: dict | None) -> str:
+    """The resolved scenario mapping as the YAML text of ``scenario.yaml``."""
+    return yaml.safe_dump(resolved or {}, sort_keys=False)
+
+
+def write_scenario(path: Path, resolved: dict | None, text: str | None = None) -> None:
+    """Write the resolved scenario mapping as YAML (``text``: its :func:`scenario_text`, if known)."""
+    path.write_text(scenario_text(resolved) if text is None else text, encoding="utf-8")
 
 
 @dataclass(slots=True, kw_only=True)

@@ -31,7 +31,8 @@ from lpmsm.orchestrator.fmu_unit import FmuInfo, FmuUnit, describe
 from lpmsm.orchestrator.interrupts import deferred_signals
 from lpmsm.orchestrator.master import Master, RunStats
 from lpmsm.orchestrator.results import (METRICS, RECORD_FORMATS, RUN, SCENARIO, SIGNALS, SIGNALS_NPY, load_result,
-                                        make_recorder, npy_field, write_json, write_refusal, write_scenario)
+                                        make_recorder, npy_field, scenario_text, write_json, write_refusal,
+                                        write_scenario)
 from lpmsm.orchestrator.scenario import Scenario
 from lpmsm.orchestrator.scenario_parse import load_scenario
 from lpmsm.orchestrator.timebase import fmt_seconds
@@ -136,6 +137,7 @@ class Session:
         self._units: dict[str, FmuUnit] = {}
         self._described: dict = {}
         self._loaded: dict[tuple, tuple[Scenario, dict[Path, int]]] = {}
+        self._text: tuple[Scenario | None, str] = (None, "")
         #: Runs that reused an instance / loaded a fresh one, by instance name.
         self.reused: dict[str, int] = {}
         self.loaded: dict[str, int] = {}
@@ -199,6 +201,12 @@ class Session:
                 self._units[name] = unit
             else:
                 unit.close()
+
+    def _scenario_text(self, scenario: Scenario) -> str:
+        """``scenario.yaml``'s text, kept for the last scenario run (the YAML dump costs milliseconds)."""
+        if self._text[0] is not scenario:
+            self._text = (scenario, scenario_text(scenario.resolved))
+        return self._text[1]
 
     def _drop_others(self, names) -> None:
         """Free kept instances whose names the next run does not use."""
@@ -295,7 +303,7 @@ def _run(scenario, out_dir, overrides, fmu_dir, progress, pending: list[int], se
     out.mkdir(parents=True, exist_ok=True)
     for stale in (METRICS, SIGNALS, SIGNALS_NPY):
         (out / stale).unlink(missing_ok=True)
-    write_scenario(out / SCENARIO, scn.resolved)
+    write_scenario(out / SCENARIO, scn.resolved, session._scenario_text(scn))
     plan = setup.plan
     meta = {
         "scenario": scn.name, "scenario_file": str(scn.source), "description": scn.description,

@@ -9,7 +9,7 @@ from lpmsm.orchestrator.runner import Session, run_scenario
 
 from conftest import SCENARIOS, write_scenario
 
-RESULTS = ("signals.csv", "metrics.json")
+RESULTS = ("signals.csv", "metrics.json", "scenario.yaml")
 
 
 def same_results(a, b) -> bool:
