@@ -543,7 +543,7 @@ class FmuUnit:
                     arr_in[:] = inputs
                     st = set_in()
                     if st > 1:
-                        fail("fmi2SetReal" if self.version == 2 else "fmi3SetFloat64", st, t, gin.names)
+                        fail(gin.fname, st, t, gin.names)
                 st = do_step(t, h, 1)
                 if st > 1:
                     fail(f"fmi{self.version}DoStep", st, t)

@@ -215,8 +215,7 @@ class Master:
         position = {s.name: i for i, s in enumerate(self.slots)}
         # each unit's inputs: first those read straight from the signal table (one itemgetter),
         # then delayed or scaled connections and external signals (a function each)
-        plain = [link for link in plan.links if not link.delay and (link.gain, link.offset) == (1.0, 0.0)]
-        for link in plain + [link for link in plan.links if link not in plain]:
+        for link in sorted(plan.links, key=lambda link: not _is_plain(link)):  # stable: file order kept
             _add(by_name[link.src_unit].outputs, link.src_var)
             by_name[link.dst_unit].inputs.append(link.dst_var)
         for drive in plan.drives:
@@ -260,7 +259,7 @@ class Master:
                 src.taps.append((history, i - src.a))
                 fn = _delayed(history, link.delay + lag)
                 readers[dst.name][link.dst_var] = fn if (g, o) == (1.0, 0.0) else _scaled_fn(fn, g, o)
-            elif (g, o) == (1.0, 0.0):
+            elif _is_plain(link):
                 direct[dst.name][link.dst_var] = i
             else:
                 readers[dst.name][link.dst_var] = _scaled(sig, i, g, o)
@@ -400,6 +399,11 @@ def _direct_reader(sig: list, indices: list[int]) -> Callable[[int, float], Sequ
     if len(indices) == 1:
         return lambda k, t: (get(sig),)
     return lambda k, t: get(sig)
+
+
+def _is_plain(link: Link) -> bool:
+    """A connection read straight from the signal table: no delay, gain 1, offset 0."""
+    return not link.delay and (link.gain, link.offset) == (1.0, 0.0)
 
 
 def _mixed_reader(sig: list, indices: list[int], fns: list[Callable]) -> Callable[[int, float], Sequence[Any]]:

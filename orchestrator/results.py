@@ -208,10 +208,15 @@ def export_csv(path: Path | str, dest: Path | str | None = None) -> Path:
     writer = csv.writer(text)
     writer.writerow(names)
     writer.writerows(zip(*columns))
-    tmp = dest.with_suffix(dest.suffix + ".tmp")
-    tmp.write_bytes(text.getvalue().encode("utf-8"))
-    tmp.replace(dest)
+    _write_atomic(dest, text.getvalue().encode("utf-8"))
     return dest
+
+
+def _write_atomic(path: Path, data: bytes) -> None:
+    """Write ``data`` to ``path`` through a temporary file renamed into place."""
+    tmp = path.with_suffix(path.suffix + ".tmp")
+    tmp.write_bytes(data)
+    tmp.replace(path)
 
 
 def _jsonable(value: Any) -> Any:
@@ -228,9 +233,7 @@ def _jsonable(value: Any) -> Any:
 
 def write_json(path: Path, data: dict) -> None:
     """Write ``data`` as JSON atomically (non-finite floats become null)."""
-    tmp = path.with_suffix(path.suffix + ".tmp")
-    tmp.write_text(json.dumps(_jsonable(data), indent=2) + "\n", encoding="utf-8")
-    tmp.replace(path)
+    _write_atomic(path, (json.dumps(_jsonable(data), indent=2) + "\n").encode("utf-8"))
 
 
 def write_refusal(out: Path, meta: dict) -> bool:

@@ -164,7 +164,7 @@ class Session:
             record_format: str | None = None) -> RunResult:
         """:func:`run_scenario` on this session's instances (same arguments, results and errors)."""
         with deferred_signals() as pending:
-            return _run(scenario, out_dir, overrides, self.fmu_dir, progress, pending, self, record_format)
+            return _run(scenario, out_dir, overrides, progress, pending, self, record_format)
 
     def close(self) -> None:
         """Free every kept instance."""
@@ -282,7 +282,7 @@ def _with_format(scenario: Scenario, record_format: str) -> Scenario:
                                resolved=resolved)
 
 
-def _run(scenario, out_dir, overrides, fmu_dir, progress, pending: list[int], session: Session,
+def _run(scenario, out_dir, overrides, progress, pending: list[int], session: Session,
          record_format: str | None = None) -> RunResult:
     try:
         setup = session.prepare(scenario, overrides=overrides)
