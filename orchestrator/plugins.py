@@ -46,6 +46,8 @@ class Plugin:
         ``RuntimeError`` or ``OSError`` with a one-line message when it cannot.
     scenarios : Path, optional
         Folder whose ``*.yaml`` files are scenarios addressable by their stem.
+    sweeps : Path, optional
+        Folder whose ``*.yaml`` files are sweeps (``lpmsm sweep``) addressable by their stem.
     commands : tuple of str
         Modules each defining ``register(subparsers)`` for a CLI subcommand.
     plot_layouts : tuple of Layout
@@ -56,6 +58,7 @@ class Plugin:
     name: str
     fmus: Mapping[str, Callable[[Path], Path]] = field(default_factory=dict)
     scenarios: Path | None = None
+    sweeps: Path | None = None
     commands: tuple[str, ...] = ()
     plot_layouts: tuple = ()
 
@@ -120,13 +123,35 @@ def provide_fmu(name: str, fmu_dir: Path | str | None = None) -> Path:
         raise CosimError(f"cannot provide built-in FMU {name!r} in {target}: {text}") from None
 
 
-def scenario_names() -> dict[str, Path]:
-    """Named scenarios of every plug-in: name -> file."""
+def _named(folder: str) -> dict[str, Path]:
     found: dict[str, Path] = {}
     for p in plugins():
-        if p.scenarios is not None:
-            found.update({f.stem: f for f in sorted(Path(p.scenarios).glob("*.yaml"))})
+        where = getattr(p, folder)
+        if where is not None:
+            found.update({f.stem: f for f in sorted(Path(where).glob("*.yaml"))})
     return found
+
+
+def scenario_names() -> dict[str, Path]:
+    """Named scenarios of every plug-in: name -> file."""
+    return _named("scenarios")
+
+
+def sweep_names() -> dict[str, Path]:
+    """Named sweeps of every plug-in: name -> file."""
+    return _named("sweeps")
+
+
+def _find(text: str | Path, named: dict[str, Path], what: str, lister: str) -> Path:
+    path = Path(text)
+    if path.is_file():
+        return path
+    stem = path.name[:-5] if path.name.endswith(".yaml") else path.name
+    if str(text) == stem and stem in named:
+        return named[stem]
+    hint = suggest(stem, named)
+    known = "" if hint else f" (`lpmsm {lister}` lists the shipped ones)"
+    raise ScenarioError(f"{path.resolve()}: {what} file not found{hint or known}")
 
 
 def find_scenario(text: str | Path) -> Path:
@@ -137,13 +162,9 @@ def find_scenario(text: str | Path) -> Path:
     ScenarioError
         When it is neither (with the closest scenario names).
     """
-    path = Path(text)
-    if path.is_file():
-        return path
-    named = scenario_names()
-    stem = path.name[:-5] if path.name.endswith(".yaml") else path.name
-    if str(text) == stem and stem in named:
-        return named[stem]
-    hint = suggest(stem, named)
-    known = "" if hint else " (`lpmsm scenarios` lists the shipped ones)"
-    raise ScenarioError(f"{path.resolve()}: scenario file not found{hint or known}")
+    return _find(text, scenario_names(), "scenario", "scenarios")
+
+
+def find_sweep(text: str | Path) -> Path:
+    """The sweep file ``text`` names: an existing path, else a plug-in's sweep name (as :func:`find_scenario`)."""
+    return _find(text, sweep_names(), "sweep", "sweeps")

@@ -13,15 +13,18 @@ from lpmsm.fmus import build as fmu_build
 from lpmsm.orchestrator.plugins import Plugin
 from lpmsm.paper.layouts import PAPER_LAYOUT
 
-__all__ = ["PLUGIN", "SCENARIO_DIR"]
+__all__ = ["PLUGIN", "SCENARIO_DIR", "SWEEP_DIR"]
 
 #: The shipped scenarios (package data of ``lpmsm.scenarios``).
 SCENARIO_DIR = Path(str(files("lpmsm.scenarios")))
+#: The shipped sweeps (package data of ``lpmsm.sweeps``).
+SWEEP_DIR = Path(str(files("lpmsm.sweeps")))
 
 PLUGIN = Plugin(
     name="paper",
     fmus={name: partial(fmu_build.ensure_built, name) for name in fmu_build.BUILTIN},
     scenarios=SCENARIO_DIR,
+    sweeps=SWEEP_DIR,
     commands=("lpmsm.paper.commands.bench", "lpmsm.paper.commands.build", "lpmsm.paper.commands.design",
               "lpmsm.paper.commands.report"),
     plot_layouts=(PAPER_LAYOUT,),

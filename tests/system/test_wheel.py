@@ -49,8 +49,8 @@ def test_only_the_lpmsm_namespace_is_installed(installed):
     _, site, _ = installed
     ours = {p.name for p in site.iterdir() if "lpmsm" in p.name.lower()}
     assert ours == {"lpmsm", next(p.name for p in site.glob("lpmsm_cosim-*.dist-info"))}
-    assert {p.name for p in (site / "lpmsm").iterdir()} >= {"orchestrator", "fmus", "paper", "scenarios"}
-    for generic in ("orchestrator", "fmus", "paper", "scenarios", "build"):
+    assert {p.name for p in (site / "lpmsm").iterdir()} >= {"orchestrator", "fmus", "paper", "scenarios", "sweeps"}
+    for generic in ("orchestrator", "fmus", "paper", "scenarios", "sweeps", "build"):
         assert not (site / generic).exists(), generic
     assert (site / "lpmsm" / "scenarios" / "fig7d-proposed.yaml").is_file()
     assert (site / "lpmsm" / "scenarios" / "parts" / "proposed.yaml").is_file()
