@@ -41,6 +41,18 @@ class FmuError(CosimError, RuntimeError):
         self.time = time
 
 
+class RunTimeout(CosimError):
+    """A run went past its wall-time limit (a sweep's ``timeout``) and was stopped between two steps.
+
+    Carries ``limit`` (the limit in seconds of wall time) and ``time`` (the simulation time reached, s).
+    """
+
+    def __init__(self, limit: float, time: float) -> None:
+        super().__init__(f"timed out after {limit:g} s of wall time, at t = {time!r} s")
+        self.limit = limit
+        self.time = time
+
+
 class CosimWarning(UserWarning):
     """Something a run will leave out or do differently from what the scenario may suggest (one line)."""
 

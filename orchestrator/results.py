@@ -45,7 +45,7 @@ import yaml
 
 from lpmsm.orchestrator.errors import CosimError
 
-__all__ = ["CsvRecorder", "NpyRecorder", "RECORD_FORMATS", "Result", "export_csv", "load_result", "make_recorder",
+__all__ = ["CsvRecorder", "MemoryRecorder", "NpyRecorder", "RECORD_FORMATS", "Result", "export_csv", "load_result", "make_recorder",
            "npy_field", "write_json", "write_refusal", "write_scenario"]
 
 SIGNALS = "signals.csv"
@@ -77,6 +77,34 @@ class CsvRecorder:
 
     def close(self) -> None:
         self._fh.close()
+
+
+class MemoryRecorder:
+    """An observer keeping the rows in memory (a sweep's case that keeps no signals); :meth:`arrays`
+    gives the columns as :func:`load_result` would read them back from ``signals.csv``, bit for bit."""
+
+    def __init__(self) -> None:
+        self.columns: tuple[str, ...] = ()
+        self.rows: list[tuple] = []
+
+    def start(self, columns: Sequence[str]) -> None:
+        self.columns = ("time", *columns)
+
+    def observe(self, t: float, row: Sequence[Any]) -> None:
+        self.rows.append((t, *row))
+
+    def close(self) -> None:
+        pass
+
+    def arrays(self) -> dict[str, np.ndarray]:
+        """Column name -> float64 array (text columns: object arrays)."""
+        out = {}
+        for name, col in zip(self.columns, zip(*self.rows) if self.rows else [() for _ in self.columns]):
+            try:
+                out[name] = np.array([float(v) for v in col])
+            except (TypeError, ValueError):
+                out[name] = np.array(col, dtype=object)
+        return out
 
 
 #: (numpy type, struct code) of an ``.npy`` field, by FMI type (others by kind).

@@ -19,26 +19,27 @@ import functools
 import importlib.metadata
 import platform
 import sys
+import time as _time
 import warnings
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Callable, Iterable
+from typing import Callable, Iterable, Sequence
 
 from lpmsm.orchestrator import metrics as _metrics
 from lpmsm.orchestrator import plugins
-from lpmsm.orchestrator.errors import CosimError, CosimWarning, FmuError, Interrupted, ScenarioError
+from lpmsm.orchestrator.errors import CosimError, CosimWarning, FmuError, Interrupted, RunTimeout, ScenarioError
 from lpmsm.orchestrator.fmu_unit import FmuInfo, FmuUnit, describe
 from lpmsm.orchestrator.interrupts import deferred_signals
 from lpmsm.orchestrator.master import Master, RunStats
-from lpmsm.orchestrator.results import (METRICS, RECORD_FORMATS, RUN, SCENARIO, SIGNALS, SIGNALS_NPY, load_result,
-                                        make_recorder, npy_field, scenario_text, write_json, write_refusal,
+from lpmsm.orchestrator.results import (METRICS, RECORD_FORMATS, RUN, SCENARIO, SIGNALS, SIGNALS_NPY, MemoryRecorder,
+                                        Result, load_result, make_recorder, npy_field, scenario_text, write_json, write_refusal,
                                         write_scenario)
 from lpmsm.orchestrator.scenario import Scenario
 from lpmsm.orchestrator.scenario_parse import load_scenario
 from lpmsm.orchestrator.timebase import fmt_seconds
 from lpmsm.orchestrator.wiring import Setup, wire
 
-__all__ = ["RunResult", "Session", "prepare", "record_fields", "resolve_fmu_paths", "run_scenario", "version"]
+__all__ = ["Evaluation", "RunResult", "Session", "prepare", "record_fields", "resolve_fmu_paths", "run_scenario", "version"]
 
 
 def version() -> str:
@@ -71,6 +72,17 @@ class RunResult:
     metrics: dict
     stats: RunStats
     setup: Setup
+
+
+@dataclass(frozen=True, slots=True, kw_only=True)
+class Evaluation:
+    """What :meth:`Session.evaluate` returns: the metrics (as ``metrics.json`` has them), statistics, setup
+    and, when asked for, the recorded signals (:class:`~lpmsm.orchestrator.results.Result`, ``path`` None)."""
+
+    metrics: dict
+    stats: RunStats
+    setup: Setup
+    signals: Result | None = None
 
 
 def prepare(scenario: Scenario | Path | str, *, overrides: Iterable[str] = (),
@@ -165,6 +177,36 @@ class Session:
         """:func:`run_scenario` on this session's instances (same arguments, results and errors)."""
         with deferred_signals() as pending:
             return _run(scenario, out_dir, overrides, progress, pending, self, record_format)
+
+    def evaluate(self, scenario: Scenario | Setup | Path | str, *, overrides: Iterable[str] = (),
+                 timeout: float | None = None, keep_signals: bool = False,
+                 interrupt: Sequence[int] = ()) -> Evaluation:
+        """Run ``scenario`` on this session's instances and compute its metrics, writing nothing.
+
+        The rows are kept in memory (:class:`~lpmsm.orchestrator.results.MemoryRecorder`); the metric
+        values are bit-identical to those :meth:`run` writes to ``metrics.json`` for the same scenario.
+        ``scenario`` may be a prepared :class:`~lpmsm.orchestrator.wiring.Setup`. ``timeout``: seconds of
+        wall time after which the run stops between two steps (checked every 1024 ticks) with
+        :class:`~lpmsm.orchestrator.errors.RunTimeout`. Signals are not deferred here: a caller that
+        defers them (:func:`~lpmsm.orchestrator.interrupts.deferred_signals`) passes its list as
+        ``interrupt`` and the run ends with :class:`~lpmsm.orchestrator.errors.Interrupted` between two
+        steps. Other errors as :meth:`run`'s.
+        """
+        setup = scenario if isinstance(scenario, Setup) else self.prepare(scenario, overrides=overrides)
+        progress, every = None, 1.0
+        if timeout is not None:
+            deadline = _time.perf_counter() + timeout
+
+            def progress(fraction: float) -> None:
+                if _time.perf_counter() > deadline:
+                    raise RunTimeout(timeout, float(fraction * setup.plan.stop * setup.plan.base))
+            every = 0.0
+        recorder = MemoryRecorder()
+        stats = _simulate(self, setup, recorder, interrupt, progress, every, masters=[])
+        arrays = recorder.arrays()
+        result = Result(path=None, time=arrays.pop("time"), signals=arrays)
+        return Evaluation(metrics=_metric_values(setup, result), stats=stats, setup=setup,
+                          signals=result if keep_signals else None)
 
     def close(self) -> None:
         """Free every kept instance."""
@@ -317,22 +359,12 @@ def _run(scenario, out_dir, overrides, progress, pending: list[int], session: Se
         "units": setup.units, "warnings": list(setup.warnings),
     }
     write_json(out / RUN, meta)
-    units: dict[str, FmuUnit] = {}
     recorder = make_recorder(out, scn.record.format, record_fields(setup))
-    master = None
-    session._drop_others({spec.name for spec in scn.fmus})
+    masters: list[Master] = []
     try:
-        for spec in scn.fmus:
-            _check(pending)
-            units[spec.name] = session._acquire(spec.name, setup.infos[spec.name], spec.start,
-                                                initial_inputs(plan, spec.name), float(scn.stop_time))
-        _check(pending)
-        master = Master(units, plan)
-        stats = master.run([recorder], progress=progress, interrupt=pending)
-        _check(pending, float(stats.ticks_done * plan.base))
+        stats = _simulate(session, setup, recorder, pending, progress, masters=masters)
     except BaseException as exc:
-        recorder.close()
-        stats = master.stats if master is not None else RunStats()
+        stats = masters[0].stats if masters else RunStats()
         reached = float(stats.ticks_done * plan.base)
         if isinstance(exc, KeyboardInterrupt):  # Interrupted, or raised by a progress callback
             meta.update(status="interrupted", stop_reason=str(exc) if isinstance(exc, Interrupted) else
@@ -343,16 +375,8 @@ def _run(scenario, out_dir, overrides, progress, pending: list[int], session: Se
                     wall_time_s=stats.wall_time)
         write_json(out / RUN, meta)
         raise
-    finally:
-        recorder.close()
-        session._release(units)
     result = load_result(out)
-    values = {}
-    for m in scn.metrics:
-        unit = m.unit if m.unit is not None else setup.units.get(str(m.signal))
-        values[m.label] = {"kind": m.kind, "signal": str(m.signal),
-                           "value": _metrics.compute(m, result.time, result[str(m.signal)]),
-                           "unit": _metrics.metric_unit(m.kind, unit)}
+    values = _metric_values(setup, result)
     write_json(out / METRICS, values)
     reached = float(stats.ticks_done * plan.base)
     meta.update(status="complete" if stats.terminated is None else "terminated", stop_reason=stats.terminated,
@@ -361,6 +385,41 @@ def _run(scenario, out_dir, overrides, progress, pending: list[int], session: Se
                 us_per_fmu_step=1e6 * stats.wall_time / max(1, sum(stats.steps.values())))
     write_json(out / RUN, meta)
     return RunResult(out_dir=out, metrics=values, stats=stats, setup=setup)
+
+
+def _simulate(session: Session, setup: Setup, recorder, pending, progress, progress_every: float = 1.0, *,
+              masters: list) -> RunStats:
+    """Acquire the session's instances for ``setup``, run the master into ``recorder``, keep the instances.
+
+    The master is appended to ``masters`` once made (its ``stats`` tell how far a failed run got)."""
+    scn, plan = setup.scenario, setup.plan
+    units: dict[str, FmuUnit] = {}
+    session._drop_others({spec.name for spec in scn.fmus})
+    try:
+        for spec in scn.fmus:
+            _check(pending)
+            units[spec.name] = session._acquire(spec.name, setup.infos[spec.name], spec.start,
+                                                initial_inputs(plan, spec.name), float(scn.stop_time))
+        _check(pending)
+        master = Master(units, plan)
+        masters.append(master)
+        stats = master.run([recorder], progress=progress, progress_every=progress_every, interrupt=pending)
+        _check(pending, float(stats.ticks_done * plan.base))
+        return stats
+    finally:
+        recorder.close()
+        session._release(units)
+
+
+def _metric_values(setup: Setup, result) -> dict:
+    """``metrics.json``'s mapping: ``{label: {kind, signal, value, unit}}`` of the scenario's metrics."""
+    values = {}
+    for m in setup.scenario.metrics:
+        unit = m.unit if m.unit is not None else setup.units.get(str(m.signal))
+        values[m.label] = {"kind": m.kind, "signal": str(m.signal),
+                           "value": _metrics.compute(m, result.time, result[str(m.signal)]),
+                           "unit": _metrics.metric_unit(m.kind, unit)}
+    return values
 
 
 def record_fields(setup: Setup) -> list[str | None]:

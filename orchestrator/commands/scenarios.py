@@ -6,7 +6,7 @@ import argparse
 from lpmsm.orchestrator.plugins import scenario_names
 from lpmsm.orchestrator.scenario_files import read_yaml
 
-__all__ = ["register", "execute"]
+__all__ = ["register", "execute", "print_named"]
 
 
 def register(subparsers) -> None:
@@ -17,14 +17,18 @@ def register(subparsers) -> None:
 
 
 def execute(args: argparse.Namespace) -> int:
-    named = scenario_names()
+    print_named(scenario_names(), args.paths)
+    return 0
+
+
+def print_named(named: dict, paths: bool) -> None:
+    """One line per named file: its name and its description (``paths``: its file)."""
     width = max((len(n) for n in named), default=0)
     for name, path in named.items():
-        if args.paths:
+        if paths:
             text = str(path)
         else:
             data = read_yaml(path)
             text = data.get("description", "") if isinstance(data, dict) else ""
             text = " ".join(str(text).split())
         print(f"{name:<{width}}  {text}".rstrip())
-    return 0
