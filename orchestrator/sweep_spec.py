@@ -624,18 +624,27 @@ def _sample(spec: Any, shared: dict, where: KeyPath, problems: Problems) -> _Fac
         if method == "random":
             columns = [getattr(rng, name)(a, b, n) for name, a, b in dists]
         else:
-            from scipy.stats import norm, qmc
+            from scipy.stats import qmc
 
             try:
                 lhs = qmc.LatinHypercube(len(dists), rng=rng)
             except TypeError:  # scipy < 1.15
                 lhs = qmc.LatinHypercube(len(dists), seed=rng)
             u = lhs.random(n)
-            columns = [a + (b - a) * u[:, j] if name == "uniform" else a + b * norm.ppf(u[:, j])
-                       if name == "normal" else np.exp(a + b * norm.ppf(u[:, j]))
-                       for j, (name, a, b) in enumerate(dists)]
+            columns = [_inverse_cdf(name, a, b, u[:, j]) for j, (name, a, b) in enumerate(dists)]
         return [[(v, v) for v in column.tolist()] for column in columns]
     return _Factor(keys=tuple(keys), size=n, draw=draw)
+
+
+def _inverse_cdf(name: str, a: float, b: float, u):
+    """The values of distribution ``name`` (parameters ``a``, ``b``) at the probabilities ``u`` (an array)."""
+    if name == "uniform":
+        return a + (b - a) * u
+    import numpy as np
+    from scipy.stats import norm
+
+    z = a + b * norm.ppf(u)
+    return z if name == "normal" else np.exp(z)
 
 
 def _distribution(spec: Any, kind: str, where: KeyPath, problems: Problems) -> tuple[str, float, float] | None:
