@@ -186,23 +186,21 @@ class Session:
         The rows are kept in memory (:class:`~lpmsm.orchestrator.results.MemoryRecorder`); the metric
         values are bit-identical to those :meth:`run` writes to ``metrics.json`` for the same scenario.
         ``scenario`` may be a prepared :class:`~lpmsm.orchestrator.wiring.Setup`. ``timeout``: seconds of
-        wall time after which the run stops between two steps (checked every 1024 ticks) with
-        :class:`~lpmsm.orchestrator.errors.RunTimeout`. Signals are not deferred here: a caller that
-        defers them (:func:`~lpmsm.orchestrator.interrupts.deferred_signals`) passes its list as
+        wall time after which the run stops between two steps with
+        :class:`~lpmsm.orchestrator.errors.RunTimeout` (looked at before every tick). Signals are not
+        deferred here: a caller that defers them (:func:`~lpmsm.orchestrator.interrupts.deferred_signals`) passes its list as
         ``interrupt`` and the run ends with :class:`~lpmsm.orchestrator.errors.Interrupted` between two
         steps. Other errors as :meth:`run`'s.
         """
         setup = scenario if isinstance(scenario, Setup) else self.prepare(scenario, overrides=overrides)
-        progress, every = None, 1.0
-        if timeout is not None:
-            deadline = _time.perf_counter() + timeout
-
-            def progress(fraction: float) -> None:
-                if _time.perf_counter() > deadline:
-                    raise RunTimeout(timeout, float(fraction * setup.plan.stop * setup.plan.base))
-            every = 0.0
+        watch = interrupt if timeout is None else _Deadline(interrupt, timeout)
         recorder = MemoryRecorder()
-        stats = _simulate(self, setup, recorder, interrupt, progress, every, masters=[])
+        try:
+            stats = _simulate(self, setup, recorder, watch, None, masters=[])
+        except Interrupted as exc:
+            if exc.signum == _Deadline.SIGNUM:
+                raise RunTimeout(timeout, exc.time) from None
+            raise
         arrays = recorder.arrays()
         result = Result(path=None, time=arrays.pop("time"), signals=arrays)
         return Evaluation(metrics=_metric_values(setup, result), stats=stats, setup=setup,
@@ -385,6 +383,24 @@ def _run(scenario, out_dir, overrides, progress, pending: list[int], session: Se
                 us_per_fmu_step=1e6 * stats.wall_time / max(1, sum(stats.steps.values())))
     write_json(out / RUN, meta)
     return RunResult(out_dir=out, metrics=values, stats=stats, setup=setup)
+
+
+class _Deadline:
+    """An interrupt list (as the master looks at it before every tick) that also fills when ``limit`` seconds of
+    wall time have passed: then its first entry is :attr:`SIGNUM`, which :meth:`Session.evaluate` turns into
+    :class:`~lpmsm.orchestrator.errors.RunTimeout`."""
+
+    SIGNUM = -1
+
+    def __init__(self, pending, limit: float) -> None:
+        self.pending = pending
+        self.end = _time.perf_counter() + limit
+
+    def __bool__(self) -> bool:
+        return bool(self.pending) or _time.perf_counter() > self.end
+
+    def __getitem__(self, i: int) -> int:
+        return self.pending[i] if self.pending else self.SIGNUM
 
 
 def _simulate(session: Session, setup: Setup, recorder, pending, progress, progress_every: float = 1.0, *,

@@ -28,7 +28,7 @@ from lpmsm.orchestrator.scenario_files import load_merged, merge, read_yaml
 from lpmsm.orchestrator.scenario_parse import RUN_NAME, TOP_KEYS as _SCENARIO_TOP, _build, _finite, _keys, _kind
 from lpmsm.orchestrator.timebase import parse_duration
 
-__all__ = ["Case", "UnstableIf", "Sweep", "load_sweep", "case_data", "case_scenario", "MAX_CASES"]
+__all__ = ["Case", "UnstableIf", "Sweep", "load_sweep", "case_data", "case_prefix", "case_scenario", "MAX_CASES"]
 
 MAX_CASES = 1_000_000
 """Most cases one sweep may expand to."""
@@ -207,6 +207,12 @@ def case_data(sweep: Sweep, case: Case) -> dict:
     return data
 
 
+def case_prefix(sweep: Sweep, case: Case) -> str:
+    """What a problem of ``case`` starts with: ``SWEEP: case 17 (plant.M=9.1, observer.w=0.5): ``."""
+    label = ", ".join(f"{k}={v if isinstance(v, str) else short(v)}" for k, v in case.values.items())
+    return f"{sweep.source}: case {case.index}{f' ({label})' if label else ''}: "
+
+
 def case_scenario(sweep: Sweep, case: Case):
     """The :class:`~lpmsm.orchestrator.scenario.Scenario` of ``case`` (parsed only: no FMU is built).
 
@@ -224,8 +230,7 @@ def case_scenario(sweep: Sweep, case: Case):
     try:
         return _build(case_data(sweep, case), sweep.base, files, ())
     except ScenarioError as exc:
-        label = ", ".join(f"{k}={v if isinstance(v, str) else short(v)}" for k, v in case.values.items())
-        prefix = f"{sweep.source}: case {case.index}{f' ({label})' if label else ''}: "
+        prefix = case_prefix(sweep, case)
         lines = [prefix + line for line in exc.problems]
         raise type(exc)("\n".join(lines), problems=lines) from None
 

@@ -1,27 +1,46 @@
-"""``lpmsm check SCENARIO [--set ...]``: validate a scenario without running it."""
+"""``lpmsm check SCENARIO [--set ...]``: validate a scenario without running it; ``lpmsm check SWEEP``: a sweep
+and every case it expands to."""
 from __future__ import annotations
 
 import argparse
 
+from pathlib import Path
+
+from lpmsm.orchestrator import plugins
 from lpmsm.orchestrator.commands import add_fmu_dir_option
+from lpmsm.orchestrator.scenario_files import read_yaml
 from lpmsm.orchestrator.runner import prepare
 from lpmsm.orchestrator.timebase import fmt_seconds
 
-__all__ = ["register", "execute"]
+__all__ = ["register", "execute", "is_sweep"]
 
 
 def register(subparsers) -> None:
-    p = subparsers.add_parser("check", help="validate a scenario without running it",
+    p = subparsers.add_parser("check", help="validate a scenario or a sweep without running it",
                               description="Check a scenario file: every key, the FMU variables, types, timing "
-                                          "and algebraic loops (built-in FMUs are built if missing).")
-    p.add_argument("scenario", help="scenario YAML file or shipped scenario name")
+                                          "and algebraic loops (built-in FMUs are built if missing). Given a "
+                                          "sweep file (one with a 'base' key), check the sweep and every case "
+                                          "it expands to.")
+    p.add_argument("scenario", help="scenario or sweep YAML file, or a shipped scenario or sweep name")
     p.add_argument("--set", dest="overrides", metavar="FMU.VAR=VALUE", action="append", default=[],
                    help="override a start value (repeatable)")
     add_fmu_dir_option(p)
     p.set_defaults(execute=execute)
 
 
+def is_sweep(text: str) -> bool:
+    """Whether ``text`` names a sweep: a YAML file with a top-level ``base`` key, or a shipped sweep's name
+    (a shipped scenario of the same name wins)."""
+    path = Path(text)
+    if path.is_file():
+        data = read_yaml(path)
+        return isinstance(data, dict) and "base" in data
+    return text in plugins.sweep_names() and text not in plugins.scenario_names()
+
+
 def execute(args: argparse.Namespace) -> int:
+    if is_sweep(args.scenario):
+        return _check_sweep(args)
     setup = prepare(args.scenario, overrides=args.overrides, fmu_dir=args.fmu_dir)
     plan, scn = setup.plan, setup.scenario
     print(f"{scn.source}: ok ({scn.name})")
@@ -36,4 +55,22 @@ def execute(args: argparse.Namespace) -> int:
               f"= {fmt_seconds(link.delay * plan.base)}")
     print(f"  {len(plan.links)} connections, {len(plan.drives)} external inputs, {len(plan.actions)} events, "
           f"{len(plan.record)} recorded variables every {plan.record_every} ticks, {len(scn.metrics)} metrics")
+    return 0
+
+
+def _check_sweep(args: argparse.Namespace) -> int:
+    from lpmsm.orchestrator.sweep_run import check_sweep
+
+    if args.overrides:
+        raise SystemExit("lpmsm check: error: --set applies to scenarios; a sweep sets values with 'set' and 'vary'")
+    plan = check_sweep(args.scenario, fmu_dir=args.fmu_dir)
+    sweep = plan.sweep
+    print(f"{sweep.source}: ok ({sweep.name}): {len(plan.tasks)} cases of {sweep.base.name}, every one checked")
+    print(f"  varied: {', '.join(sweep.columns) or 'nothing'}")
+    print(f"  metrics: {', '.join(f'{m} [{u}]' if u else m for m, u in plan.units.items())}")
+    if sweep.unstable:
+        print(f"  unstable when: {'; '.join(map(str, sweep.unstable))}")
+    print(f"  signals kept: {'yes' if sweep.signals else 'no'}; timeout per case: "
+          f"{'none' if sweep.timeout_s is None else f'{sweep.timeout_s:g} s'}; retries: {sweep.retries}; "
+          f"{len(plan.files)} files shipped to the workers")
     return 0

@@ -1,24 +1,22 @@
 """``lpmsm scenarios``: list the scenarios the installed plug-ins ship, by name, with their descriptions."""
 from __future__ import annotations
 
-import argparse
-
 from lpmsm.orchestrator.plugins import scenario_names
 from lpmsm.orchestrator.scenario_files import read_yaml
 
-__all__ = ["register", "execute", "print_named"]
+__all__ = ["register", "add_listing", "print_named"]
 
 
 def register(subparsers) -> None:
-    p = subparsers.add_parser("scenarios", help="list the shipped scenarios (run one by name: lpmsm run NAME)",
-                              description=__doc__.split("\n\n")[0].strip("`"))
-    p.add_argument("--paths", action="store_true", help="print each scenario's file instead of its description")
-    p.set_defaults(execute=execute)
+    add_listing(subparsers, "scenarios", "run", scenario_names, __doc__)
 
 
-def execute(args: argparse.Namespace) -> int:
-    print_named(scenario_names(), args.paths)
-    return 0
+def add_listing(subparsers, what: str, verb: str, names, doc: str) -> None:
+    """Register ``lpmsm WHAT [--paths]``, listing ``names()`` (name -> file); ``verb`` is the command using them."""
+    p = subparsers.add_parser(what, help=f"list the shipped {what} (run one by name: lpmsm {verb} NAME)",
+                              description=doc.split("\n\n")[0].strip("`"))
+    p.add_argument("--paths", action="store_true", help="print each file instead of its description")
+    p.set_defaults(execute=lambda args: print_named(names(), args.paths) or 0)
 
 
 def print_named(named: dict, paths: bool) -> None:

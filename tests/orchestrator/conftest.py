@@ -32,7 +32,7 @@ def build_probe(module: str, out: Path) -> Path:
     proc = subprocess.run([sys.executable, "-c", _BUILD, str(PROBES / f"{module}.py"), str(out)],
                           capture_output=True, text=True)
     assert proc.returncode == 0, proc.stderr
-    fmus = {"lpmsm_probe_clock": "ProbeClock", "lpmsm_probe_echo": "ProbeEcho"}
+    fmus = {"lpmsm_probe_clock": "ProbeClock", "lpmsm_probe_echo": "ProbeEcho", "lpmsm_probe_fault": "ProbeFault"}
     return out / f"{fmus[module]}.fmu"
 
 
@@ -87,6 +87,12 @@ def clock_fmu(probe_dir) -> Path:
 def echo_fmu(probe_dir) -> Path:
     """ProbeEcho.fmu: echoes u, k_in, b_in, s_in; fails on request."""
     return build_probe("lpmsm_probe_echo", probe_dir)
+
+
+@pytest.fixture(scope="session")
+def fault_fmu(probe_dir) -> Path:
+    """ProbeFault.fmu: integrates, or kills its process, raises or spins, by its parameter ``fault``."""
+    return build_probe("lpmsm_probe_fault", probe_dir)
 
 
 @pytest.fixture(scope="session")
