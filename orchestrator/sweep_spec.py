@@ -18,6 +18,7 @@ import itertools
 import math
 from collections.abc import Callable
 from dataclasses import dataclass
+from fractions import Fraction
 from pathlib import Path
 from typing import Any
 
@@ -627,7 +628,7 @@ def _sample(spec: Any, shared: dict, where: KeyPath, problems: Problems) -> _Fac
 
         rng = np.random.Generator(np.random.PCG64(seed))
         if method == "random":
-            columns = [getattr(rng, name)(a, b, n) for name, a, b in dists]
+            columns = [getattr(rng, name)(a, b, n) for name, a, b, *_ in dists]
         else:
             from scipy.stats import qmc
 
@@ -636,8 +637,8 @@ def _sample(spec: Any, shared: dict, where: KeyPath, problems: Problems) -> _Fac
             except TypeError:  # scipy < 1.15
                 lhs = qmc.LatinHypercube(len(dists), seed=rng)
             u = lhs.random(n)
-            columns = [_inverse_cdf(name, a, b, u[:, j]) for j, (name, a, b) in enumerate(dists)]
-        return [[(v, v) for v in column.tolist()] for column in columns]
+            columns = [_inverse_cdf(name, a, b, u[:, j]) for j, (name, a, b, *_) in enumerate(dists)]
+        return [_quantized(column.tolist(), step, duration) for column, (*_, step, duration) in zip(columns, dists)]
     return _Factor(keys=tuple(keys), size=n, draw=draw)
 
 
@@ -652,12 +653,25 @@ def _inverse_cdf(name: str, a: float, b: float, u):
     return z if name == "normal" else np.exp(z)
 
 
-def _distribution(spec: Any, kind: str, where: KeyPath, problems: Problems) -> tuple[str, float, float] | None:
-    """``{uniform: [low, high]}``, ``{normal: [mean, std]}`` or ``{lognormal: [mu, sigma]}``."""
+def _distribution(spec: Any, kind: str, where: KeyPath, problems: Problems) -> tuple | None:
+    """``{uniform: [low, high]}``, ``{normal: [mean, std]}`` or ``{lognormal: [mu, sigma]}``, each with an
+    optional ``step: Q`` (each draw rounded to the nearest multiple of ``Q``; a duration for a duration key):
+    (name, a, b, step as a Fraction or None, whether the key is a duration)."""
     forms = ", ".join(f"{{{k}: {v}}}" for k, v in DISTRIBUTIONS.items())
+    step = None
+    if isinstance(spec, dict) and "step" in spec:
+        spec = dict(spec)
+        text = spec.pop("step")
+        step = _number(text, (*where, "step"), problems, kind)
+        if step is not None and step <= 0:
+            problems.add((*where, "step"), f"expected a step > 0, got {short(text)}")
+        if step is None or step <= 0:
+            return None
+        step = parse_duration(text, what="") if kind == "duration" else Fraction(str(text)) \
+            if isinstance(text, (int, float)) else Fraction(step)
     if not isinstance(spec, dict) or len(spec) != 1 or next(iter(spec)) not in DISTRIBUTIONS:
         hint = suggest(str(next(iter(spec))), DISTRIBUTIONS) if isinstance(spec, dict) and len(spec) == 1 else ""
-        problems.add(where, f"expected one of {forms}, got {_kind(spec)}{hint}")
+        problems.add(where, f"expected one of {forms} (with an optional step: Q), got {_kind(spec)}{hint}")
         return None
     (name, args), = spec.items()
     where = (*where, name)
@@ -673,7 +687,21 @@ def _distribution(spec: Any, kind: str, where: KeyPath, problems: Problems) -> t
     if name != "uniform" and b < 0:
         problems.add(where, f"expected {'std' if name == 'normal' else 'sigma'} >= 0, got {short(args[1])}")
         return None
-    return name, a, b
+    return name, a, b, step, kind == "duration"
+
+
+def _quantized(values: list[float], step: Fraction | None, duration: bool) -> list[tuple[object, object]]:
+    """(value for the data, value for the table) of each draw, rounded to a whole multiple of ``step``
+    when given: a duration goes into the data as the exact ratio in seconds (``'3/1000'``), so that it
+    is a whole number of ticks of any base step it is a multiple of."""
+    if step is None:
+        return [(v, v) for v in values]
+    out = []
+    for v in values:
+        exact = round(Fraction(v) / step) * step
+        text = str(exact.numerator) if exact.denominator == 1 else f"{exact.numerator}/{exact.denominator}"
+        out.append((text if duration else float(exact), float(exact)))
+    return out
 
 
 def _expand(factors: list[_Factor], shared: tuple[tuple[KeyPath, object], ...]) -> tuple[Case, ...]:

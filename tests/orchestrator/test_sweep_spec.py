@@ -397,8 +397,8 @@ BAD = [
      " plant.Kt: {gauss: [0, 1]}, plant.x: {lognormal: [0]}}}]",
      ["vary.0.sample.plant.M.uniform: expected low <= high, got 2 > 1",
       "vary.0.sample.plant.D.normal: expected std >= 0, got -1",
-      "vary.0.sample.plant.Kt: expected one of {uniform: [low, high]}, {normal: [mean, std]}, {lognormal: [mu, sigma]}, "
-      "got dict {'gauss': [0, 1]}",
+      "vary.0.sample.plant.Kt: expected one of {uniform: [low, high]}, {normal: [mean, std]}, {lognormal: [mu, sigma]} "
+      "(with an optional step: Q), got dict {'gauss': [0, 1]}",
       "vary.0.sample.plant.x.lognormal: expected [mu, sigma], got list [0]"]),
     ("base: ../scen/base.yaml\nvary: [{plant.M: [1]}, {fmus/plant/start/M: [2]}]",
      ["vary.1.fmus/plant/start/M: fmus/plant/start/M is varied twice (at vary.0 and vary.1)"]),
@@ -440,3 +440,30 @@ def test_an_empty_sweep_file_is_one_line(write):
     path = write("", load=False)
     with pytest.raises(ScenarioError, match=r"s\.yaml: empty sweep file: expected a mapping with at least base$"):
         load_sweep(path)
+
+
+def test_a_step_rounds_each_draw_and_a_duration_goes_in_exactly(write):
+    sweep = write("""\
+        base: ../scen/base.yaml
+        vary:
+          - sample:
+              n: 200
+              seed: 5
+              connections/plant.iq_ref/delay: {uniform: [0 ms, 3.49 ms], step: 1 ms}
+              plant.M: {uniform: [4.0, 6.0], step: 0.25}
+        """)
+    delays = column(sweep, "connections/plant.iq_ref/delay")
+    assert set(delays) == {0.0, 0.001, 0.002, 0.003}
+    written = {v for case in sweep.cases for p, v in case.settings if p[-1] == "delay"}
+    assert written == {"0", "1/1000", "1/500", "3/1000"}  # exact ratios: whole ticks of a 1 ms base
+    assert set(column(sweep, "plant.M")) <= {4.0 + 0.25 * k for k in range(9)}
+    rng = np.random.Generator(np.random.PCG64(5))
+    raw = rng.uniform(0.0, 0.00349, 200)
+    assert delays == [round(v / 0.001) * 0.001 for v in raw]
+
+
+def test_a_step_must_be_positive(write):
+    assert problems(write, """\
+        base: ../scen/base.yaml
+        vary: [{sample: {n: 2, seed: 1, plant.M: {uniform: [1, 2], step: 0}}}]
+        """) == ["vary.0.sample.plant.M.step: expected a step > 0, got 0"]
