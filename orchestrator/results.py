@@ -38,7 +38,7 @@ import os
 import struct
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any, Sequence
+from typing import Any, Iterable, Sequence
 
 import numpy as np
 import yaml
@@ -96,10 +96,14 @@ class MemoryRecorder:
     def close(self) -> None:
         pass
 
-    def arrays(self) -> dict[str, np.ndarray]:
-        """Column name -> float64 array (text columns: object arrays)."""
+    def arrays(self, names: Iterable[str] | None = None) -> dict[str, np.ndarray]:
+        """Column name -> float64 array (text columns: object arrays); only ``names`` (and ``time``) if given."""
         out = {}
-        for name, col in zip(self.columns, zip(*self.rows) if self.rows else [() for _ in self.columns]):
+        wanted = None if names is None else {"time", *names}
+        for i, name in enumerate(self.columns):
+            if wanted is not None and name not in wanted:
+                continue
+            col = [r[i] for r in self.rows]
             try:
                 out[name] = np.array([float(v) for v in col])
             except (TypeError, ValueError):

@@ -201,7 +201,7 @@ class Session:
             if exc.signum == _Deadline.SIGNUM:
                 raise RunTimeout(timeout, exc.time) from None
             raise
-        arrays = recorder.arrays()
+        arrays = recorder.arrays(None if keep_signals else {str(m.signal) for m in setup.scenario.metrics})
         result = Result(path=None, time=arrays.pop("time"), signals=arrays)
         return Evaluation(metrics=_metric_values(setup, result), stats=stats, setup=setup,
                           signals=result if keep_signals else None)
