@@ -96,3 +96,21 @@ def test_commands_from_an_empty_directory(installed, tmp_path):
     _run([bin_dir / "lpmsm", "run", "fig3a-nominal-step", "--out", "r", "--quiet"], cwd=work, env=env_dir)
     assert (tmp_path / "via-env" / "LpmsmPlant.fmu").is_file()
     assert sorted(p.name for p in work.iterdir()) == ["fmus", "r"]
+
+
+def test_a_sweep_from_an_empty_directory(installed, tmp_path):
+    """`lpmsm sweep` on two local Dask workers from the installed package: the same metric as `lpmsm run`."""
+    bin_dir, _, env = installed
+    work = _empty_dir(tmp_path, "work")
+    (work / "masses.yaml").write_text("base: fig7d-proposed\nvary:\n  - plant.M: [4.55, 13.65]\n"
+                                      "metrics: [tracking_error_2norm]\n")
+    out = _run([bin_dir / "lpmsm", "sweep", "masses.yaml", "--workers", "2", "--out", "s", "--quiet"],
+               cwd=work, env=env).stdout
+    assert "masses: 2 cases (2 ok)" in out
+    rows = (work / "s" / "results.csv").read_text().splitlines()
+    assert rows[0].startswith("case,case_hash,plant.M,tracking_error_2norm,status,")
+    _run([bin_dir / "lpmsm", "run", "fig7d-proposed", "--out", "r", "--quiet"], cwd=work, env=env)
+    single = json.loads((work / "r" / "metrics.json").read_text())["tracking_error_2norm"]["value"]
+    case1 = next(r for r in rows[1:] if r.startswith("1,"))
+    assert case1.split(",")[3] == repr(single)  # bit for bit, through the workers
+    assert (work / "s" / "results.parquet").is_file()
