@@ -31,8 +31,8 @@ from lpmsm.orchestrator.runner import Session
 from lpmsm.orchestrator.scenario import CsvSignal
 from lpmsm.orchestrator.sweep_spec import Sweep, case_data, case_prefix, case_scenario, load_sweep
 from lpmsm.orchestrator.sweep_table import DONE_STATUSES, RESULTS_CSV, ResultsTable, read_rows
-from lpmsm.orchestrator.sweep_worker import (CaseTask, Job, SweepFiles, add_job, close_session, run_batch,
-                                             run_case, sha256_file)
+from lpmsm.orchestrator.sweep_worker import (CaseTask, Job, SweepFiles, add_job, close_session, current_case,
+                                             run_batch, run_case, sha256_file)
 
 __all__ = ["SweepPlan", "check_sweep", "run_sweep"]
 
@@ -40,6 +40,8 @@ __all__ = ["SweepPlan", "check_sweep", "run_sweep"]
 MAX_PROBLEMS = 20
 #: Most cases in one Dask task (fewer when there are few cases per worker).
 MAX_BATCH = 8
+#: Seconds between two looks at what the workers run, when the sweep has a timeout.
+WATCH_EVERY = 1.0
 
 
 @dataclass(frozen=True, slots=True, kw_only=True)
@@ -328,8 +330,19 @@ def _run_on_dask(plan: SweepPlan, todo: list[CaseTask], finished, pending: list[
 
         for batch in _batches(todo, n_workers):
             submit(batch)
+        stuck: set[int] = set()  # cases whose worker was restarted because they ran past the time limit
+        watch = Watchdog(plan, dc) if plan.sweep.timeout_s is not None else None
         try:
             while live and not pending:
+                if watch is not None:
+                    for index, where, running in watch.overdue():
+                        stuck.add(index)
+                        task = plan.tasks[index]
+                        finished({"case": index, "case_hash": task.hash, "status": "timeout", "metrics": {},
+                                  "error": f"timed out: still running after {running:.1f} s of wall time (limit "
+                                           f"{plan.sweep.timeout_s:g} s), inside one FMU call; its worker was "
+                                           "restarted", "wall_time_s": running, "worker": where, "signals": None},
+                                 attempts[index])
                 try:
                     done, _ = wait(list(live), timeout=0.5, return_when="FIRST_COMPLETED")
                 except TimeoutError:  # nothing finished within the timeout: look at the signals again
@@ -340,6 +353,8 @@ def _run_on_dask(plan: SweepPlan, todo: list[CaseTask], finished, pending: list[
                         rows = fut.result()
                     except KilledWorker as exc:
                         for t in batch:  # again one by one, each within its own retry budget
+                            if t.case.index in stuck:
+                                continue
                             if attempts[t.case.index] <= plan.sweep.retries:
                                 submit([t])
                             else:
@@ -350,12 +365,37 @@ def _run_on_dask(plan: SweepPlan, todo: list[CaseTask], finished, pending: list[
                             finished(_died(t, attempts[t.case.index], exc, lost=False), attempts[t.case.index])
                         continue
                     for row in rows:
-                        finished(row, attempts[row["case"]])
+                        if row["case"] not in stuck:
+                            finished(row, attempts[row["case"]])
         finally:
             for fut in live:
                 fut.cancel()
             with contextlib.suppress(Exception):
                 dc.unregister_worker_plugin(plugin.name)
+
+
+class Watchdog:
+    """Finds the cases running past the sweep's time limit inside one FMU call (where the limit, looked at
+    between steps, cannot stop them) and restarts their workers: the limit plus a grace of the limit
+    (at least 2 s), looked at every :data:`WATCH_EVERY` seconds."""
+
+    def __init__(self, plan: SweepPlan, client) -> None:
+        self.client = client
+        self.limit = plan.sweep.timeout_s + max(2.0, plan.sweep.timeout_s)
+        self.last = time.perf_counter()
+
+    def overdue(self) -> list[tuple[int, str, float]]:
+        """(case, worker, seconds running) of each case past the limit, its worker restarted."""
+        now = time.perf_counter()
+        if now - self.last < WATCH_EVERY:
+            return []
+        self.last = now
+        running = self.client.run(current_case, on_error="ignore")
+        late = [(info["case"], where, info["running_s"]) for where, info in running.items()
+                if info and info["running_s"] > self.limit]
+        if late:
+            self.client.restart_workers([where for _, where, _ in late], raise_for_error=False)
+        return late
 
 
 def _died(task: CaseTask, attempts: int, exc: BaseException, lost: bool = True) -> dict:

@@ -118,8 +118,9 @@ _CURRENT: dict[str, object] = {}
 
 
 def current_case() -> dict:
-    """What this process is running now (``{"case": index, "started": time.time()}``, or ``{}``)."""
-    return dict(_CURRENT)
+    """What this process is running now: ``{"case": index, "running_s": seconds since it started}``, or ``{}``."""
+    now = dict(_CURRENT)
+    return {"case": now["case"], "running_s": time.perf_counter() - now["started"]} if now else {}
 
 
 def add_job(job: Job, paths: dict[str, Path]) -> None:
@@ -160,7 +161,7 @@ def run_case(job: Job, paths: dict[str, Path], task: CaseTask, where: str, inter
     (``signals.npy`` bytes when the job keeps them, else None). Only an interrupt is raised.
     """
     t0 = time.perf_counter()
-    _CURRENT.update(case=task.case.index, started=time.time())
+    _CURRENT.update(case=task.case.index, started=t0)
     row = {"case": task.case.index, "case_hash": task.hash, "status": "ok", "metrics": {}, "error": None,
            "worker": where, "signals": None}
     try:

@@ -322,3 +322,16 @@ def test_interrupting_a_sweep_keeps_its_rows(fault_fmu, tmp_path):
     import pandas as pd
 
     assert len(pd.read_parquet(out / "results.parquet")) == len(rows)
+
+
+def test_a_case_stuck_inside_one_fmu_call_is_timed_out_and_its_worker_restarted(fault_fmu, tmp_path):
+    # fault 3 with a 1000 s spin: the first step never returns; the limit (0.5 s) cannot stop it between steps
+    sweep = _fault_sweep(tmp_path, fault_fmu, [0, 3, 0, 0], extra="timeout: 0.5 s\nset:\n  probe.spin: 1000\n")
+    t0 = time.perf_counter()
+    df = run_sweep(sweep, tmp_path / "out", workers=2)
+    assert time.perf_counter() - t0 < 60
+    assert list(df["status"]) == ["ok", "timeout", "ok", "ok"]
+    assert "inside one FMU call; its worker was restarted" in df.iloc[1]["error"]
+    assert list(df["y_final"].iloc[[0, 2, 3]]) == [0.05, 3 * 0.05, 4 * 0.05]
+    _, rows = read_rows(tmp_path / "out" / "results.csv")
+    assert sorted(r["case"] for r in rows) == [0, 1, 2, 3]
