@@ -70,22 +70,19 @@ def check_sweep(sweep: Sweep | Path | str, *, fmu_dir: Path | str | None = None,
         sweep = load_sweep(sweep)
     own = session is None
     session = session or Session(fmu_dir=fmu_dir)
-    problems: list[str] = []
+    problems: dict[str, list[int]] = {}  # a problem (after its case prefix) -> the cases that have it
     tasks = []
     files: dict[str, tuple[str, Path]] = {}
     units: dict[str, str] = {}
     labels = None
     try:
         for case in sweep.cases:
+            prefix = case_prefix(sweep, case)
             try:
-                scenario = case_scenario(sweep, case)  # its problems already name the case
-            except CosimError as exc:
-                problems.extend(str(exc).splitlines())
-                continue
-            try:
-                setup = session.prepare(scenario)
-            except CosimError as exc:  # against the FMUs (variables, types, timing): say which case
-                problems.extend(case_prefix(sweep, case) + line for line in str(exc).splitlines())
+                setup = session.prepare(case_scenario(sweep, case))
+            except CosimError as exc:  # the case's scenario, or against the FMUs (variables, types, timing)
+                for line in str(exc).splitlines():
+                    problems.setdefault(line.removeprefix(prefix), []).append(case.index)
                 continue
             scn = setup.scenario
             have = [m.label for m in scn.metrics]
@@ -93,8 +90,8 @@ def check_sweep(sweep: Sweep | Path | str, *, fmu_dir: Path | str | None = None,
             wanted += [c.metric for c in sweep.unstable if c.metric not in wanted]
             missing = [m for m in wanted if m not in have]
             if missing:
-                problems.append(f"{sweep.source}: case {case.index}: no metric {', '.join(map(repr, missing))} in the "
-                                f"case's scenario (it has {', '.join(have) or 'none'})")
+                problems.setdefault(f"no metric {', '.join(map(repr, missing))} in the case's scenario (it has "
+                                    f"{', '.join(have) or 'none'})", []).append(case.index)
                 continue
             if labels is None:
                 labels = wanted
@@ -117,15 +114,26 @@ def check_sweep(sweep: Sweep | Path | str, *, fmu_dir: Path | str | None = None,
         if own:
             session.close()
     if problems:
-        shown = problems[:MAX_PROBLEMS]
-        if len(problems) > MAX_PROBLEMS:
-            shown.append(f"{sweep.source}: ... and {len(problems) - MAX_PROBLEMS} more problems")
-        raise ScenarioError("\n".join(shown), problems=problems)
+        lines = [_problem_line(sweep, text, cases) for text, cases in problems.items()]
+        shown = lines[:MAX_PROBLEMS]
+        if len(lines) > MAX_PROBLEMS:
+            shown.append(f"{sweep.source}: ... and {len(lines) - MAX_PROBLEMS} more problems")
+        raise ScenarioError("\n".join(shown), problems=shown)
     labels = tuple(labels or ())
     key = hashlib.sha256(json.dumps([str(sweep.source), sorted(files), labels], sort_keys=True).encode()).hexdigest()
     job = Job(key=key[:16], sweep=replace(sweep, cases=()), metrics=labels, keep_signals=sweep.signals,
               timeout_s=sweep.timeout_s)
     return SweepPlan(sweep=sweep, tasks=tuple(tasks), files=files, units=units, job=job)
+
+
+def _problem_line(sweep: Sweep, text: str, cases: list[int]) -> str:
+    """One line for a problem that ``cases`` share: a single case is named with its values, several are
+    counted (a problem of ``set`` or of the base is said once, not once per case)."""
+    if len(cases) == 1:
+        return case_prefix(sweep, sweep.cases[cases[0]]) + text
+    which = "every case" if len(cases) == len(sweep.cases) else \
+        f"{len(cases)} cases ({', '.join(map(str, cases[:5]))}{', ...' if len(cases) > 5 else ''})"
+    return f"{sweep.source}: {which}: {text}"
 
 
 def case_hash(sweep: Sweep, case, files, metrics) -> str:

@@ -335,3 +335,12 @@ def test_a_case_stuck_inside_one_fmu_call_is_timed_out_and_its_worker_restarted(
     assert list(df["y_final"].iloc[[0, 2, 3]]) == [0.05, 3 * 0.05, 4 * 0.05]
     _, rows = read_rows(tmp_path / "out" / "results.csv")
     assert sorted(r["case"] for r in rows) == [0, 1, 2, 3]
+
+
+def test_a_problem_every_case_shares_is_said_once(fault_fmu, tmp_path):
+    sweep = _fault_sweep(tmp_path, fault_fmu, [0, 0, 0], extra="set:\n  fmus/probe/step: 3 ms\n  stop_time: 0.05\n")
+    with pytest.raises(ScenarioError) as info:
+        check_sweep(sweep)
+    assert len(info.value.problems) == 1, info.value.problems
+    assert info.value.problems[0].startswith(f"{sweep}: every case: "), info.value.problems[0]
+    assert "not a whole number" in info.value.problems[0] or "multiple" in info.value.problems[0]
