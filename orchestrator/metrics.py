@@ -15,7 +15,11 @@ import numpy as np
 from lpmsm.orchestrator.scenario import MetricSpec
 
 __all__ = ["tracking_error_2norm", "rise_time_90", "overshoot", "peak", "final", "max_dip", "dip_time",
-           "restore_time", "compute", "metric_unit"]
+           "restore_time", "envelope_ratio", "peak_rate", "ENVELOPE_FLOOR", "compute", "metric_unit"]
+
+#: Relative floor of :func:`envelope_ratio`: samples with ``|y - target|`` at most this fraction of
+#: the largest ``|y - target|`` of the whole signal count as zero (rounding noise, not a mode).
+ENVELOPE_FLOOR = 1e-12
 
 
 def _window(t: np.ndarray, y: np.ndarray, start: float, stop: float | None) -> tuple[np.ndarray, np.ndarray]:
@@ -121,17 +125,71 @@ def restore_time(t, y, *, start: float = 0.0, stop: float | None = None) -> floa
     return cross - float(tw[0])
 
 
+def envelope_ratio(t, y, *, target: float | None = None, start: float = 0.0, stop: float | None = None) -> float:
+    """Growth of the envelope of :math:`|y - y_\\infty|` over the window [1].
+
+    The window ``[start, stop]`` (``stop`` None: the last sample) is split at its midpoint
+    :math:`t_m = (start + stop)/2`; the value is
+
+    .. math:: r = \\max_{t_m \\le t \\le stop} |y - y_\\infty| \\,/\\, \\max_{start \\le t < t_m} |y - y_\\infty|
+
+    with :math:`y_\\infty` = ``target`` (default 0, the value a stable response settles to).
+    A decaying response gives :math:`r < 1` (about :math:`e^{-\\sigma (stop - start)/2}` for a
+    mode decaying at :math:`\\sigma` [1/s]), a growing one :math:`r > 1`, a limit cycle
+    :math:`r \\approx 1`.  Deviations at most :data:`ENVELOPE_FLOOR` times the largest deviation of
+    the whole signal (all samples, not only the window) count as zero, so a response decayed to
+    rounding noise gives 0, not a ratio of noise.  Both halves zero: 0; only the first half zero: inf;
+    a non-finite sample in the window: inf (the response diverged); fewer than one sample in
+    either half: NaN.
+    """
+    t_all = np.asarray(t, dtype=float)
+    ref = 0.0 if target is None else target
+    dev_all = np.abs(np.asarray(y, dtype=float) - ref)
+    tw, dev = _window(t_all, dev_all, start, stop)
+    if tw.size == 0:
+        return math.nan
+    if not np.all(np.isfinite(dev)):
+        return math.inf
+    finite = dev_all[np.isfinite(dev_all)]
+    dev = np.where(dev <= ENVELOPE_FLOOR * float(finite.max()), 0.0, dev)
+    mid = 0.5 * (float(start) + float(tw[-1] if stop is None else stop))
+    early, late = dev[tw < mid - 1e-12], dev[tw >= mid - 1e-12]  # the tolerance of _window
+    if early.size == 0 or late.size == 0:
+        return math.nan
+    a, b = float(early.max()), float(late.max())
+    if a == 0.0:
+        return 0.0 if b == 0.0 else math.inf
+    return b / a
+
+
+def peak_rate(t, y, *, start: float = 0.0, stop: float | None = None) -> float:
+    """Largest rate of change between consecutive samples, :math:`\\max |\\Delta y / \\Delta t|` [y/s].
+
+    A finite difference of the recorded samples, so it depends on the recording interval: a
+    signal held over a sample and stepped at the next one changes by its step over one
+    interval (the current command of a 1 kHz controller recorded at 1 ms: its largest
+    change in one sample, per millisecond).
+    """
+    t, y = _window(t, y, start, stop)
+    if t.size < 2:
+        return math.nan
+    return float(np.max(np.abs(np.diff(y) / np.diff(t))))
+
+
 _FUNCS = {"tracking_error_2norm": tracking_error_2norm, "rise_time_90": rise_time_90, "overshoot": overshoot,
-          "peak": peak, "final": final, "max_dip": max_dip, "dip_time": dip_time, "restore_time": restore_time}
-_TARGETED = ("rise_time_90", "overshoot")
+          "peak": peak, "final": final, "max_dip": max_dip, "dip_time": dip_time, "restore_time": restore_time,
+          "envelope_ratio": envelope_ratio, "peak_rate": peak_rate}
+_TARGETED = ("rise_time_90", "overshoot", "envelope_ratio")
 
 
 def metric_unit(kind: str, signal_unit: str | None) -> str:
     """SI unit of a metric given the unit of its signal ('' if the signal's unit is unknown)."""
     if kind in ("rise_time_90", "dip_time", "restore_time"):
         return "s"
-    if kind == "overshoot":
+    if kind in ("overshoot", "envelope_ratio"):
         return "1"
+    if kind == "peak_rate":
+        return f"{signal_unit}/s" if signal_unit else "1/s"
     if kind == "tracking_error_2norm":
         return f"{signal_unit}*s^0.5" if signal_unit else "s^0.5"
     return signal_unit or ""

@@ -18,7 +18,7 @@ __all__ = ["VarRef", "FmuSpec", "Connection", "Constant", "Step", "Ramp", "Sine"
 
 ALGORITHMS = ("gauss-seidel", "jacobi")
 METRIC_KINDS = ("tracking_error_2norm", "max_dip", "dip_time", "restore_time", "rise_time_90",
-                "overshoot", "peak", "final")
+                "overshoot", "peak", "final", "envelope_ratio", "peak_rate")
 
 
 @dataclass(frozen=True, slots=True, kw_only=True)
@@ -177,7 +177,8 @@ class MetricSpec:
     signal : VarRef
         The recorded signal.
     target : float or None
-        Final value the response heads for (rise time, overshoot); None: the last recorded value.
+        Final value the response heads for (rise time, overshoot: None means the last recorded value;
+        envelope ratio: None means 0).
     start : float
         Time in seconds of the command or disturbance the metric refers to.
     stop : float or None

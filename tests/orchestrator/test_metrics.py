@@ -70,3 +70,71 @@ def test_metric_units(kind, unit, expected):
 def test_compute_dispatches_with_the_spec_options():
     spec = MetricSpec(label="r", kind="rise_time_90", signal=VarRef(unit="p", var="x"), target=1e-3, start=0.0)
     assert M.compute(spec, T, first_order(T)) == pytest.approx(TAU * math.log(10), rel=1e-6)
+
+
+# --------------------------------------------------------------------------- envelope ratio and peak rate
+
+SIGMA, OMEGA = 5.0, 300.0
+
+
+def oscillation(t, sigma, start=0.0, a=1.0):
+    """A mode ``a e^(-sigma (t - start)) sin(omega (t - start))`` from ``start``."""
+    s = np.clip(t - start, 0.0, None)
+    return a * np.exp(-sigma * s) * np.sin(OMEGA * s)
+
+
+@pytest.mark.parametrize("sigma", [SIGMA, -SIGMA, 0.0])
+def test_envelope_ratio_of_a_mode_is_its_growth_over_half_the_window(sigma):
+    # the envelope peaks near the start of each half: r = e^(-sigma (stop - start)/2) within a period
+    r = M.envelope_ratio(T, oscillation(T, sigma), start=0.2, stop=0.6)
+    assert r == pytest.approx(math.exp(-sigma * 0.2), rel=0.05)
+
+
+def test_envelope_ratio_default_window_ends_at_the_last_sample_and_target_shifts_the_reference():
+    y = oscillation(T, SIGMA)
+    assert M.envelope_ratio(T, y, start=0.2) == pytest.approx(math.exp(-SIGMA * 0.4), rel=0.05)
+    assert M.envelope_ratio(T, 2.5 + y, target=2.5, start=0.2) == pytest.approx(
+        M.envelope_ratio(T, y, start=0.2), rel=1e-9)
+    assert M.envelope_ratio(T, 2.5 + y, start=0.2) > 0.85  # measured from 0, the offset hides the decay
+
+
+def test_envelope_ratio_of_a_clamped_limit_cycle_is_one():
+    y = np.clip(oscillation(T, -40.0, a=1e-3), -7.5, 7.5)  # grows until the current limit holds it (0.22 s)
+    assert M.envelope_ratio(T, y, start=0.3, stop=0.7) == 1.0
+
+
+def test_envelope_ratio_ignores_rounding_noise_and_flags_divergence():
+    t = np.linspace(0.0, 1.0, 1001)
+    y = np.exp(-50 * t)  # 1e-11 at 0.5 s, then held at rounding noise 1e-18 with random sign changes
+    y[t > 0.5] = 1e-18 * np.where(np.arange(np.sum(t > 0.5)) % 3, 1.0, -2.0)
+    assert M.envelope_ratio(t, y, start=0.6, stop=1.0) == 0.0  # both halves at noise: 0, not 2
+    assert M.envelope_ratio(t, y, start=0.3, stop=1.0) == 0.0  # the late half only noise
+    y2 = np.zeros_like(t)
+    y2[t >= 0.8] = 1e-3
+    assert M.envelope_ratio(t, y2, start=0.6, stop=1.0) == math.inf  # grows from rest
+    assert M.envelope_ratio(t, np.zeros_like(t), start=0.6) == 0.0
+    y3 = np.exp(t)
+    y3[-1] = math.inf
+    assert M.envelope_ratio(t, y3, start=0.5) == math.inf
+    assert math.isnan(M.envelope_ratio(t, y3, start=2.0))  # empty window
+
+
+def test_peak_rate_of_a_ramp_and_a_sine():
+    t = np.linspace(0.0, 1.0, 1001)
+    assert M.peak_rate(t, 3.0 * t) == pytest.approx(3.0, rel=1e-9)
+    assert M.peak_rate(t, -np.sin(20 * t)) == pytest.approx(20.0, rel=1e-3)
+    held = np.where(t >= 0.5, 2.0, 0.0)  # a step of 2 between samples 1 ms apart: 2000 per second
+    assert M.peak_rate(t, held) == pytest.approx(2000.0, rel=1e-9)
+    assert M.peak_rate(t, held, start=0.6) == 0.0
+    assert math.isnan(M.peak_rate(t, held, start=2.0))
+
+
+@pytest.mark.parametrize("kind, unit, expected", [("envelope_ratio", "A", "1"), ("peak_rate", "A", "A/s"),
+                                                  ("peak_rate", None, "1/s")])
+def test_units_of_the_stability_and_rate_metrics(kind, unit, expected):
+    assert M.metric_unit(kind, unit) == expected
+
+
+def test_compute_passes_the_target_to_envelope_ratio():
+    spec = MetricSpec(label="env", kind="envelope_ratio", signal=VarRef(unit="p", var="x"), target=2.5, start=0.2)
+    assert M.compute(spec, T, 2.5 + oscillation(T, SIGMA)) == pytest.approx(math.exp(-SIGMA * 0.4), rel=0.05)
