@@ -7,7 +7,10 @@ Each case of :data:`lpmsm.paper.cases.CASES` is run with
   published values and the comparisons the acceptance criteria name;
 * ``report.md``: one table per figure (quantity, paper, ours, difference) and a
   discussion of every difference over 10 %;
-* ``<figure id>.png``: the curves of one figure overlaid, in the paper's layout.
+* ``<figure id>.png``: the curves of one figure overlaid, in the paper's layout;
+* the studies of :mod:`lpmsm.paper.studies` (Fig. 6 by simulation, the Monte Carlo of the
+  schemes, the w trade-off): a section of ``report.md``, ``studies`` in ``report.json``,
+  ``fig6.png``, ``robustness.png``, ``w-tradeoff.png`` and ``studies/NAME/`` per sweep.
 """
 from __future__ import annotations
 
@@ -145,12 +148,20 @@ def _figure_table(fig, results: dict[str, CaseResult], discussion: list[str], sh
     return lines + [""]
 
 
-def write_report(out: Path, results: dict[str, CaseResult], *, plots: bool = True) -> dict:
-    """Write ``report.json``, ``report.md`` and the figures into ``out``; return the JSON data."""
+def write_report(out: Path, results: dict[str, CaseResult], *, plots: bool = True,
+                 studies: tuple[list[str], dict] = ((), {})) -> dict:
+    """Write ``report.json``, ``report.md`` and the figures into ``out``; return the JSON data.
+
+    ``studies``: the studies' section as :func:`lpmsm.paper.studies.write_studies` returns it
+    (markdown lines, JSON data), appended to ``report.md`` and under ``studies`` in the JSON.
+    """
     out.mkdir(parents=True, exist_ok=True)
     checks = comparisons(results)
     data = {cid: _entry(r) for cid, r in results.items()}
     data["comparisons"] = checks
+    study_lines, study_data = studies
+    if study_data:
+        data["studies"] = study_data
     write_json(out / "report.json", data)
     if plots:
         from lpmsm.orchestrator.plotting import plot_results
@@ -177,13 +188,18 @@ def write_report(out: Path, results: dict[str, CaseResult], *, plots: bool = Tru
         nums = ", ".join(f"{k} = {val:.4g}" for k, val in chk.items() if isinstance(val, float))
         lines.append(f"| {chk['statement']} | {'yes' if chk['holds'] else '**no**'} | {nums} |")
     lines += ["", "## Differences over 10 %", ""] + (discussion or ["None."]) + [""]
+    lines += list(study_lines)
     (out / "report.md").write_text("\n".join(lines), encoding="utf-8")
     return data
 
 
 def build_report(out: Path | str = "report", *, fmu_dir: Path | str | None = None, plots: bool = True,
-                 progress: Callable[[str], None] = print) -> dict:
-    """Run every case and write the report into ``out``; return the ``report.json`` data."""
+                 progress: Callable[[str], None] = print, studies: str = "reduced", workers: int = 2) -> dict:
+    """Run every case and the studies and write the report into ``out``; return the ``report.json`` data.
+
+    ``studies``: ``reduced`` (the default grids of :data:`lpmsm.paper.studies.REDUCED`), ``full`` or
+    ``none``; ``workers``: the sweep engine's worker processes for them.
+    """
     out = Path(out)
     target = Path(fmu_dir) if fmu_dir is not None else default_fmu_dir()
     for name in fmu_build.BUILTIN:  # up front, so that the build shows as progress
@@ -194,4 +210,7 @@ def build_report(out: Path | str = "report", *, fmu_dir: Path | str | None = Non
             except (RuntimeError, OSError) as exc:
                 raise CosimError(f"cannot build built-in FMU {name!r} into {target}: {exc}") from None
     results = run_cases(out, fmu_dir=target, progress=progress)
-    return write_report(out, results, plots=plots)
+    from lpmsm.paper import studies as study
+
+    frames = study.run_studies(out, mode=studies, workers=workers, fmu_dir=target, progress=progress)
+    return write_report(out, results, plots=plots, studies=study.write_studies(out, frames, mode=studies, plots=plots))

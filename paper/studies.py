@@ -33,13 +33,13 @@ __all__ = ["STUDIES", "MODES", "REDUCED", "FIG6_CURVE_MASSES", "reduced_sweep", 
 STUDIES = (fig6.SWEEP, robustness.SWEEP, tradeoff.SWEEP)
 #: What ``lpmsm report --studies`` accepts.
 MODES = ("reduced", "full", "none")
-#: The report's reduced grids: per sweep, the ``vary`` entries replaced (a ``sample`` entry is updated
-#: key by key).  Fig. 6: masses M, 2M, 3M and w in steps of 0.05 (2 x 3 x 5 x 21 = 630 cases, of 2050);
-#: Monte Carlo: 25 draws per dead time (4 x 25 = 100 cases per scheme, 300 of 1500); trade-off: in full
+#: The report's reduced grids: per sweep, the ``vary`` entries replaced, each named by its key (which
+#: must name one entry; a ``sample`` entry is updated key by key).  Fig. 6: masses M, 2M, 3M and w in steps of 0.05 (2 x 3 x 5 x 21 = 630 cases, of 2050);
+#: Monte Carlo: 100 draws (100 cases per scheme, 300 of 1500); trade-off: in full
 #: (152 cases).
 REDUCED = {
     fig6.SWEEP: {"plant.M": [4.55, 9.1, 13.65], "observer.w": {"linspace": [0.0, 1.0, 21]}},
-    robustness.SWEEP: {"sample": {"n": 25}},
+    robustness.SWEEP: {"sample": {"n": 100}},
     tradeoff.SWEEP: {},
 }
 #: Masses (M/M_nominal) of the analytic curves drawn in fig6.png (with the simulated ones).
@@ -50,8 +50,11 @@ def reduced_sweep(name: str, out_dir: Path) -> Path:
     """Write the reduced grid of shipped sweep ``name`` (:data:`REDUCED`) to ``out_dir/NAME.reduced.yaml``."""
     data = yaml.safe_load(find_sweep(name).read_text(encoding="utf-8"))
     changes = REDUCED[name]
-    for item in data["vary"]:
-        (key,) = item
+    keys = [next(iter(item)) for item in data["vary"]]
+    for key in changes:
+        if keys.count(key) != 1:
+            raise ValueError(f"reduced grid of {name}: {key!r} names {keys.count(key)} factors of vary, not one")
+    for item, key in zip(data["vary"], keys):
         if key in changes:
             item[key] = {**item[key], **changes[key]} if key == "sample" else changes[key]
     data["name"] = f"{name}-reduced"
@@ -63,11 +66,12 @@ def reduced_sweep(name: str, out_dir: Path) -> Path:
     return path
 
 
-def run_studies(out: Path, *, mode: str = "reduced", workers: int = 2, client=None,
-                progress: Callable[[str], None] = print) -> dict[str, pd.DataFrame]:
+def run_studies(out: Path, *, mode: str = "reduced", workers: int | None = 2, client=None,
+                fmu_dir: Path | str | None = None, progress: Callable[[str], None] = print) -> dict[str, pd.DataFrame]:
     """Run the studies' sweeps into ``out/studies/NAME`` and return their tables by sweep name.
 
-    ``mode``: ``reduced`` (:data:`REDUCED`), ``full`` (the shipped sweeps) or ``none`` (nothing).
+    ``mode``: ``reduced`` (:data:`REDUCED`), ``full`` (the shipped sweeps) or ``none`` (nothing);
+    ``workers``, ``client`` and ``fmu_dir`` as :func:`lpmsm.orchestrator.sweep_run.run_sweep` takes them.
     """
     if mode not in MODES:
         raise ValueError(f"studies mode {mode!r}: expected one of {', '.join(MODES)}")
@@ -80,8 +84,9 @@ def run_studies(out: Path, *, mode: str = "reduced", workers: int = 2, client=No
     for name in STUDIES:
         sweep = reduced_sweep(name, root) if mode == "reduced" else find_sweep(name)
         t0 = time.perf_counter()
-        frames[name] = run_sweep(sweep, root / name, workers=workers, client=client)
-        progress(f"study {name:<22} {len(frames[name]):5d} cases ({mode}) {time.perf_counter() - t0:6.1f} s")
+        frames[name] = df = run_sweep(sweep, root / name, workers=workers, client=client, fmu_dir=fmu_dir)
+        counts = ", ".join(f"{n} {status}" for status, n in df["status"].value_counts().items())
+        progress(f"study {name:<22} {len(df):5d} cases ({mode}: {counts}) {time.perf_counter() - t0:6.1f} s")
     return frames
 
 
@@ -127,9 +132,11 @@ def _robustness(df: pd.DataFrame, out: Path, plots: bool) -> tuple[list[str], di
     per = int((t["scheme"] == next(iter(robustness.SCHEMES))).sum())
     lines = _section(f"Robustness of the three schemes, Monte Carlo ({per} cases per scheme)", "robustness",
                      "M uniform in [M, 3M], D in [0.5 D, 1.5 D], the plant's Kt in [0.9 Kt, 1.1 Kt] (controller "
-                     "and observer keep the nominal values), a load step of 0..5 N at 0.1 s, dead time 0, 1, 2, 3 ms; "
-                     "0.1 cm step at t = 0, 0.5 s. Percentiles over the stable and unstable cases; 'unstable': share "
-                     "of cases whose velocity envelope did not decay (limit cycle at the current limit).",
+                     "and observer keep the nominal values), a load step of 0..5 N at 0.1 s, dead time in "
+                     "[0, 3] ms rounded to 1 ms; 0.1 cm step at t = 0, 0.5 s; the same plants for the three schemes. "
+                     "Percentiles over the stable and unstable cases (the mass error: over the stable ones); "
+                     "'unstable': share of cases whose velocity envelope did not decay (limit cycle at the current "
+                     "limit).",
                      robustness.percentile_lines(table))
     return lines, {"percentiles": _records(table)}
 

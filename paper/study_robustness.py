@@ -10,7 +10,8 @@ in kg (the identifier's final estimate against the true mass change; only the pr
 identifies, the others' ``dM_hat`` stays 0 and their error is not shown).  Cases count as stable,
 unstable or undecided as :mod:`lpmsm.paper.study_status` says; percentiles are over the stable and
 unstable cases together (an unstable case's 2-norm and peak current are outcomes too), with the
-share of unstable cases beside them.
+share of unstable cases beside them, except for the quantities of :data:`STABLE_ONLY` (the mass
+error: over the stable cases).
 """
 from __future__ import annotations
 
@@ -23,7 +24,7 @@ from lpmsm.fmus import lpmsm_paper_values as values
 from lpmsm.paper.cases import PAPER_UNITS
 from lpmsm.paper.study_status import undecided_cases, unstable_cases
 
-__all__ = ["SWEEP", "SCHEMES", "SCHEME_KEYS", "METRICS", "PERCENTILES", "with_scheme", "percentile_table",
+__all__ = ["SWEEP", "SCHEMES", "SCHEME_KEYS", "METRICS", "PERCENTILES", "STABLE_ONLY", "with_scheme", "percentile_table",
            "percentile_lines", "plot_cdfs"]
 
 SWEEP = "robustness-montecarlo"
@@ -33,10 +34,13 @@ SCHEMES = {"2DOFC": (0.0, 0, False), "2DOFC + robust": (0.5, 0, False), "propose
 #: Quantities of the study: column, label, unit shown, factor from SI.
 METRICS = {
     "tracking_error_2norm": ("tracking-error 2-norm", *PAPER_UNITS["tracking_error_2norm"]),
-    "peak_current_command": ("peak current command |iq*|", "A", 1.0),
+    "peak_current_command": ("peak current command", "A", 1.0),
     "dM_error": ("identified mass error (proposed)", "kg", 1.0),
 }
 PERCENTILES = (5, 50, 95, 100)
+#: Quantities whose percentiles are over the stable cases only (an identifier in a limit cycle
+#: estimates nothing).
+STABLE_ONLY = frozenset({"dM_error"})
 
 
 def with_scheme(df: pd.DataFrame, *, nominal_mass: float = values.M) -> pd.DataFrame:
@@ -63,14 +67,16 @@ def percentile_table(df: pd.DataFrame, *, percentiles=PERCENTILES) -> pd.DataFra
     ``n`` (decided cases with a finite value) and the share of unstable cases ``unstable``."""
     rows = []
     for scheme in SCHEMES:
-        part = df[(df["scheme"] == scheme) & ~df["undecided"]]
+        decided = df[(df["scheme"] == scheme) & ~df["undecided"]]
         for column in METRICS:
+            part = decided[~decided["unstable"]] if column in STABLE_ONLY else decided
             x = part[column].to_numpy(dtype=float)
             x = x[np.isfinite(x)]
             if x.size == 0:
                 continue
             row = {"scheme": scheme, "quantity": column, "n": int(x.size),
-                   "unstable": float(part["unstable"].mean()), "undecided": int((df["scheme"] == scheme).sum() - len(part))}
+                   "unstable": float(decided["unstable"].mean()),
+                   "undecided": int((df["scheme"] == scheme).sum() - len(decided))}
             row.update({f"p{p:g}": float(np.percentile(x, p)) for p in percentiles})
             rows.append(row)
     return pd.DataFrame(rows)
@@ -98,14 +104,16 @@ def plot_cdfs(df: pd.DataFrame, path) -> None:
     for ax, (column, (label, unit, factor)) in zip(axes, METRICS.items()):
         for k, scheme in enumerate(SCHEMES):
             part = df[(df["scheme"] == scheme) & ~df["undecided"]]
+            share = 100 * part["unstable"].mean()
+            if column in STABLE_ONLY:
+                part = part[~part["unstable"]]
             x = np.sort(part[column].to_numpy(dtype=float) * factor)
             x = x[np.isfinite(x)]
             if x.size == 0:
                 continue
-            share = 100 * part["unstable"].mean()
             ax.step(x, np.arange(1, x.size + 1) / x.size, where="post", color=f"C{k}",
                     label=f"{scheme} ({share:.0f} % unstable)")
-        if column != "dM_error":
+        if column == "tracking_error_2norm":
             ax.set_xscale("log")
         ax.set_xlabel(f"{label} [{unit}]")
         ax.set_ylabel("fraction of cases")

@@ -9,10 +9,10 @@
 #   2DOFC           observer.w 0,   identify 0, controller.adapt_ffc false
 #   2DOFC + robust  observer.w 0.5, identify 0, controller.adapt_ffc false
 #   proposed        observer.w 0.5, identify 1, controller.adapt_ffc true
-# The dead time is a whole number of the 1 ms communication step (a connection delay must be),
-# so it is a grid of 0, 1, 2, 3 ms, each with the same 125 Latin-hypercube draws of
-# M in [M, 3M], D in [0.5 D, 1.5 D], Kt in [0.9 Kt, 1.1 Kt] and the load in [0, 5] N:
-# 4 x 125 = 500 cases per scheme (the same plants for the three schemes), 1500 in all.
+# 500 Latin-hypercube draws of M in [M, 3M], D in [0.5 D, 1.5 D], Kt in [0.9 Kt, 1.1 Kt], the load
+# in [0, 5] N and the dead time in [0, 3] ms, the dead time rounded to the millisecond (a connection
+# delay is a whole number of the 1 ms communication step; so 1 and 2 ms are each about a third of
+# the draws, 0 and 3 ms a sixth), the same 500 plants for the three schemes: 1500 cases.
 # Instability as in fig6-stability-map (envelope_ratio of the velocity above 0.9).
 name: robustness-montecarlo
 description: "Monte Carlo of the three schemes over M, D, Kt, load step and dead time (500 cases per scheme)"
@@ -27,15 +27,15 @@ vary:
       observer.w: [0.0, 0.5, 0.5]
       observer.identify: [0, 0, 1]
       controller.adapt_ffc: [false, false, true]
-  - connections/plant.iq_ref/delay: [0 ms, 1 ms, 2 ms, 3 ms]
   - sample:
-      n: 125
+      n: 500
       seed: 2006
       method: latin-hypercube
       plant.M: {uniform: [4.55, 13.65]}
       plant.D: {uniform: [28.4375, 85.3125]}
       plant.Kt: {uniform: [31.896, 38.984]}
       inputs/plant.f_load/after: {uniform: [0.0, 5.0]}
+      connections/plant.iq_ref/delay: {uniform: [0 ms, 3 ms], step: 1 ms}
 metrics: [tracking_error_2norm, peak_current_command, dM_hat_final, envelope_ratio]
 unstable: [{metric: envelope_ratio, above: 0.9}]
 signals: false

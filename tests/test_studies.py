@@ -9,6 +9,7 @@ import pandas as pd
 import pytest
 import yaml
 
+from lpmsm.orchestrator.sweep_spec import load_sweep
 from lpmsm.paper import studies
 from lpmsm.paper import study_fig6, study_robustness as rob, study_tradeoff as trade
 from lpmsm.paper.plugin import SWEEP_DIR
@@ -16,32 +17,14 @@ from lpmsm.paper.plugin import SWEEP_DIR
 DELAY = "connections/plant.iq_ref/delay"
 
 
-def cases(vary: list) -> int:
-    """The number of cases of a sweep's ``vary`` list (product of factors; zip: list length; sample: n)."""
-    n = 1
-    for item in vary:
-        ((key, spec),) = item.items()
-        if key == "zip":
-            n *= len(_values(next(iter(spec.values()))))
-        elif key == "sample":
-            n *= spec["n"]
-        else:
-            n *= len(_values(spec))
-    return n
-
-
-def _values(spec):
-    return spec if isinstance(spec, list) else list(range(spec["linspace"][2]))
-
-
 @pytest.mark.parametrize("name, full, reduced", [("fig6-stability-map", 2050, 630),
                                                  ("robustness-montecarlo", 1500, 300), ("w-tradeoff", 152, 152)])
 def test_the_shipped_sweeps_and_their_reduced_grids_have_the_stated_sizes(name, full, reduced, tmp_path):
     shipped = yaml.safe_load((SWEEP_DIR / f"{name}.yaml").read_text(encoding="utf-8"))
-    assert shipped["name"] == name and cases(shipped["vary"]) == full
+    assert shipped["name"] == name and len(load_sweep(SWEEP_DIR / f"{name}.yaml").cases) == full
     path = studies.reduced_sweep(name, tmp_path)
+    assert len(load_sweep(path).cases) == reduced
     small = yaml.safe_load(path.read_text(encoding="utf-8"))
-    assert cases(small["vary"]) == reduced
     assert small["name"] == f"{name}-reduced" and small["base"] == shipped["base"] and small["set"] == shipped["set"]
     assert small["unstable"] == shipped["unstable"] == [{"metric": "envelope_ratio", "above": 0.9}]
 
@@ -84,10 +67,12 @@ def test_montecarlo_names_the_schemes_and_derives_the_mass_error():
     b = table[(table["scheme"] == "2DOFC") & (table["quantity"] == "tracking_error_2norm")].iloc[0]
     assert b.n == 39 and b.unstable == 0.0  # the time-out is left out
     p = table[(table["scheme"] == "proposed") & (table["quantity"] == "dM_error")].iloc[0]
-    assert p.unstable == pytest.approx(0.1) and p.p50 == pytest.approx(np.percentile(prop["dM_error"], 50))
+    stable = prop.loc[~prop["unstable"], "dM_error"]  # the mass error: over the stable cases only
+    assert p.unstable == pytest.approx(0.1) and p.n == 36 and p.p50 == pytest.approx(np.percentile(stable, 50))
     lines = rob.percentile_lines(table)
     assert lines[0].startswith("| scheme | quantity | unit | n | unstable | P5 | P50 | P95 | max |")
-    assert any(line.startswith("| proposed | identified mass error (proposed) | kg | 40 | 10.0 % |") for line in lines)
+    assert any(line.startswith("| proposed | identified mass error (proposed) | kg | 36 | 10.0 % |") for line in lines)
+    assert any(line.startswith("| proposed | tracking-error 2-norm | mm*s^0.5 | 40 | 10.0 % |") for line in lines)
 
 
 def tradeoff_table() -> pd.DataFrame:
@@ -161,9 +146,35 @@ def test_the_report_section_has_the_three_studies_their_figures_and_json(tmp_pat
     assert studies.write_studies(tmp_path, {}) == ([], {})
 
 
+def test_a_reduced_grid_names_one_factor(tmp_path, monkeypatch):
+    monkeypatch.setitem(studies.REDUCED, "w-tradeoff", {"zip": {"observer.identify": [0], "controller.adapt_ffc": [0]}})
+    with pytest.raises(ValueError, match="reduced grid of w-tradeoff: 'zip' names 2 factors of vary, not one"):
+        studies.reduced_sweep("w-tradeoff", tmp_path)
+
+
 def test_run_studies_refuses_an_unknown_mode(tmp_path):
     with pytest.raises(ValueError, match="expected one of reduced, full, none"):
         studies.run_studies(tmp_path, mode="half")
     assert studies.run_studies(tmp_path, mode="none") == {}
     assert not (tmp_path / "studies").exists()
     assert math.isclose(studies.FIG6_CURVE_MASSES[-1], 3.0)
+
+
+def test_the_studies_run_through_the_sweep_engine_into_the_report_section(tmp_path, monkeypatch, fmu_dir):
+    """Tiny grids of the three shipped sweeps, in this process: the analyses read the engine's tables."""
+    monkeypatch.setattr(studies, "REDUCED", {
+        "fig6-stability-map": {"observer.gsc_placement": [1], "plant.M": [4.55],
+                               "connections/plant.iq_ref/delay": ["2 ms"], "observer.w": [0.35, 0.45, 0.55, 0.65]},
+        "robustness-montecarlo": {"sample": {"n": 2}},
+        "w-tradeoff": {"plant.M": [13.65], "connections/plant.iq_ref/delay": ["2 ms"]},
+    })
+    frames = studies.run_studies(tmp_path, mode="reduced", workers=0, fmu_dir=fmu_dir, progress=lambda line: None)
+    assert [len(frames[n]) for n in studies.STUDIES] == [4, 6, 2 * 19]
+    fig6 = frames["fig6-stability-map"]
+    assert list(fig6["status"]) == ["ok", "ok", "unstable", "unstable"]  # sampled limit 0.4885 (docs/design.md)
+    lines, data = studies.write_studies(tmp_path, frames, plots=False)
+    (limit,) = data["fig6-stability-map"]["limits"]
+    assert (limit["w_stable"], limit["w_unstable"]) == (0.45, 0.55) and limit["off_sampled"] == 0.0
+    assert {r["scheme"] for r in data["robustness-montecarlo"]["percentiles"]} == set(rob.SCHEMES)
+    assert len(data["w-tradeoff"]["best_w"]) == 2
+    assert "| identifier only | 1 | 2 | (0.45, 0.55] | 0.5727 | 0.4885 | – |" in lines

@@ -16,6 +16,10 @@ def register(subparsers) -> None:
     p.add_argument("--out", type=Path, default=Path("report"), help="output folder (default: report)")
     add_fmu_dir_option(p)
     p.add_argument("--no-plots", action="store_true", help="skip the PNG figures")
+    p.add_argument("--studies", choices=("reduced", "full", "none"), default="reduced",
+                   help="the studies of issue 11 (Fig. 6 by simulation, Monte Carlo, w trade-off): on the "
+                        "report's reduced grids (default), the shipped sweeps in full, or none")
+    p.add_argument("--workers", type=int, default=2, help="sweep worker processes for the studies (default: 2)")
     p.set_defaults(execute=execute)
 
 
@@ -24,9 +28,11 @@ def execute(args: argparse.Namespace) -> int:
 
     t0 = time.perf_counter()
     data = build_report(args.out, fmu_dir=args.fmu_dir, plots=not args.no_plots,
-                        progress=lambda line: print(line, file=sys.stderr, flush=True))
+                        progress=lambda line: print(line, file=sys.stderr, flush=True),
+                        studies=args.studies, workers=args.workers)
     failed = [c["statement"] for c in data["comparisons"].values() if not c["holds"]]
-    print(f"report written to {args.out}/report.md ({len(data) - 1} cases, {time.perf_counter() - t0:.1f} s)")
+    cases = len(data) - 1 - ("studies" in data)
+    print(f"report written to {args.out}/report.md ({cases} cases, {time.perf_counter() - t0:.1f} s)")
     for statement in failed:
         print(f"does not hold: {statement}")
     return 0

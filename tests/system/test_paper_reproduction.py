@@ -1,7 +1,7 @@
 """Issue 5 acceptance: the shipped scenarios, run by ``lpmsm report``, against the paper's published values.
 
-One module fixture runs the whole report through the CLI (``lpmsm report``, every case
-through the orchestrator, as a user runs it); the tests read its ``report.json``.  Tolerances are the issue's; where the paper's
+One module fixture runs the report through the CLI (``lpmsm report --studies none``, every case
+through the orchestrator, as a user runs it, without the sweeps of the studies); the tests read its ``report.json``.  Tolerances are the issue's; where the paper's
 value is not reached the test says so as a strict xfail, and report.md explains the gap.
 """
 from __future__ import annotations
@@ -22,7 +22,8 @@ EQ34_0P1CM_3M = 3 * EQ13_0P1CM                                  # 2.331 A, eq. (
 @pytest.fixture(scope="module")
 def report(tmp_path_factory, fmu_dir):
     out = tmp_path_factory.mktemp("report")
-    assert main(["report", "--out", str(out), "--fmu-dir", str(fmu_dir)]) == 0
+    # the studies' sweeps are tested on their own (tests/test_studies.py): here the paper's cases only
+    assert main(["report", "--out", str(out), "--fmu-dir", str(fmu_dir), "--studies", "none"]) == 0
     return out, json.loads((out / "report.json").read_text())
 
 
