@@ -197,7 +197,7 @@ def plot_fig6(cmp: pd.DataFrame, curves: pd.DataFrame, path, *, w_design: float 
         ax.set_title(f"gsc_placement {reading}: G_sc on the {READINGS[reading]}", fontsize=10)
         ax.grid(True, alpha=0.3)
     axes[0][0].set_ylabel("stability limit of w")
-    axes[0][0].legend(title="dead time", fontsize=8, loc="lower right")
+    axes[0][0].legend(title="dead time", fontsize=8, loc="upper right")
     fig.suptitle("Fig. 6 by co-simulation: dots = simulated bracket (bar: last stable to first unstable w; "
                  "triangle: stable at every w simulated);\nlines = analytic limit (solid continuous, dashed sampled "
                  "at 1 kHz); dotted w = 0.5", fontsize=9)
