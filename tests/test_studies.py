@@ -178,3 +178,15 @@ def test_the_studies_run_through_the_sweep_engine_into_the_report_section(tmp_pa
     assert {r["scheme"] for r in data["robustness-montecarlo"]["percentiles"]} == set(rob.SCHEMES)
     assert len(data["w-tradeoff"]["best_w"]) == 2
     assert "| identifier only | 1 | 2 | (0.45, 0.55] | 0.5727 | 0.4885 | – |" in lines
+
+
+def test_the_report_command_offers_the_studies_modes():
+    import argparse
+
+    from lpmsm.paper.commands import report as command
+
+    parser = argparse.ArgumentParser()
+    command.register(parser.add_subparsers())
+    (studies_option,) = [a for a in parser._subparsers._group_actions[0].choices["report"]._actions
+                         if a.dest == "studies"]
+    assert tuple(studies_option.choices) == studies.MODES and studies_option.default == "reduced"

@@ -12,10 +12,12 @@ from lpmsm.orchestrator.commands import add_fmu_dir_option
 def register(subparsers) -> None:
     p = subparsers.add_parser("report", help="run every paper case and write report.md, report.json and figures",
                               description="Build the FMUs if needed, run every case of the paper through the "
-                                          "orchestrator, and write report.md, report.json and PNG figures.")
+                                          "orchestrator and the studies' sweeps (docs/studies.md), and write "
+                                          "report.md, report.json and PNG figures.")
     p.add_argument("--out", type=Path, default=Path("report"), help="output folder (default: report)")
     add_fmu_dir_option(p)
     p.add_argument("--no-plots", action="store_true", help="skip the PNG figures")
+    # the choices of lpmsm.paper.studies.MODES, written here so that building the parser imports no analysis
     p.add_argument("--studies", choices=("reduced", "full", "none"), default="reduced",
                    help="the studies of issue 11 (Fig. 6 by simulation, Monte Carlo, w trade-off): on the "
                         "report's reduced grids (default), the shipped sweeps in full, or none")

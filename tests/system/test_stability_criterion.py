@@ -1,56 +1,42 @@
 """The instability criterion of the studies on real runs: one clearly stable and one clearly unstable case.
 
-The case is the Fig. 6 sweep's (``sweeps/fig6-stability-map.yaml``: its base and ``set`` keys) at the
+The cases are the Fig. 6 sweep's (``sweeps/fig6-stability-map.yaml``, as the sweep engine expands them) at the
 nominal mass and the drive's 2 ms dead time on the current command, identifier-only reading, where
 the sampled analysis puts the limit of w at 0.4884 (docs/design.md): w = 0.35 decays, w = 0.65 ends in
 a limit cycle held by the 7.5 A current limit.
 """
 from __future__ import annotations
 
-import copy
+import math
 
 import pytest
-import yaml
 
-from lpmsm.orchestrator import plugins
 from lpmsm.orchestrator.metrics import envelope_ratio
 from lpmsm.orchestrator.runner import Session
-from lpmsm.orchestrator.scenario_files import load_merged
-from lpmsm.orchestrator.scenario_parse import parse_scenario
+from lpmsm.orchestrator.sweep_spec import case_scenario, load_sweep
 from lpmsm.paper.plugin import SWEEP_DIR
 
-SWEEP = yaml.safe_load((SWEEP_DIR / "fig6-stability-map.yaml").read_text(encoding="utf-8"))
+SWEEP = load_sweep(SWEEP_DIR / "fig6-stability-map.yaml")
 
 
-def case(**start):
-    """The sweep's base with its ``set`` keys, a 2 ms dead time and the given FMU start values."""
-    path = plugins.find_scenario(SWEEP["base"]).resolve()
-    data = copy.deepcopy(load_merged(path)[0])
-    data["connections"]["plant.iq_ref"] = {"from": "observer.iq_ref", "delay": "2 ms"}
-    for key, value in SWEEP["set"].items():
-        *parents, leaf = key.split("/")
-        node = data
-        for name in parents:
-            node = node[name]
-        node[leaf] = value
-    for key, value in start.items():
-        unit, var = key.split(".")
-        data["fmus"][unit].setdefault("start", {})[var] = value
-    return parse_scenario(data, source=path)
+def case(w: float):
+    """The sweep's case at the nominal mass, 2 ms and the identifier-only reading with weight ``w``."""
+    (hit,) = [c for c in SWEEP.cases if c.values["observer.gsc_placement"] == 1 and c.values["plant.M"] == 4.55
+              and c.values["connections/plant.iq_ref/delay"] == 0.002 and math.isclose(c.values["observer.w"], w)]
+    return case_scenario(SWEEP, hit)
 
 
 @pytest.fixture(scope="module")
 def runs(fmu_dir, tmp_path_factory):
     out = tmp_path_factory.mktemp("criterion")
     with Session(fmu_dir=fmu_dir) as session:
-        return {w: session.run(case(**{"plant.M": 4.55, "observer.w": w, "observer.gsc_placement": 1}), out / f"w{w}")
-                for w in (0.35, 0.65)}
+        return {w: session.run(case(w), out / f"w{w}") for w in (0.35, 0.65)}
 
 
 def threshold():
-    (condition,) = SWEEP["unstable"]
-    assert condition["metric"] == "envelope_ratio"
-    return condition["above"]
+    (condition,) = SWEEP.unstable
+    assert condition.metric == "envelope_ratio" and condition.below is None
+    return condition.above
 
 
 def test_a_clearly_stable_case_decays_far_below_the_threshold(runs):
