@@ -29,6 +29,18 @@ def test_the_shipped_sweeps_and_their_reduced_grids_have_the_stated_sizes(name, 
     assert small["unstable"] == shipped["unstable"] == [{"metric": "envelope_ratio", "above": 0.9}]
 
 
+@pytest.mark.parametrize("name, n, reference", [("fig6-criterion-check", 630, "v_1_3"),
+                                                ("criterion-load-check", 96, "v_1_3")])
+def test_the_criterion_checks_compare_the_studies_window_with_a_3s_reference(name, n, reference):
+    sweep = load_sweep(SWEEP_DIR / f"{name}.yaml")
+    assert len(sweep.cases) == n and "v_0p1_0p5" in sweep.metrics
+    (condition,) = sweep.unstable
+    assert (condition.metric, condition.above) == (reference, 0.9)
+    data = yaml.safe_load((SWEEP_DIR / f"{name}.yaml").read_text(encoding="utf-8"))
+    assert data["set"]["stop_time"] == 3.0
+    assert data["set"]["metrics/v_0p1_0p5"] == {"kind": "envelope_ratio", "signal": "plant.v", "start": 0.1, "stop": 0.5}
+
+
 def test_every_study_uses_one_criterion_on_the_velocity():
     for name in studies.STUDIES:
         shipped = yaml.safe_load((SWEEP_DIR / f"{name}.yaml").read_text(encoding="utf-8"))
