@@ -34,7 +34,7 @@ from lpmsm.orchestrator.sweep_table import DONE_STATUSES, RESULTS_CSV, ResultsTa
 from lpmsm.orchestrator.sweep_worker import (CaseTask, Job, SweepFiles, add_job, close_session, current_case,
                                              run_batch, run_case, sha256_file)
 
-__all__ = ["SweepPlan", "check_sweep", "run_sweep"]
+__all__ = ["SweepPlan", "check_sweep", "dask_client", "run_sweep"]
 
 #: Problems listed one per line before the rest are counted.
 MAX_PROBLEMS = 20
@@ -287,7 +287,10 @@ def _batches(todo: list[CaseTask], workers: int) -> list[list[CaseTask]]:
 
 
 @contextlib.contextmanager
-def _dask_client(workers: int | None, scheduler: str | None, client) -> Iterator:
+def dask_client(workers: int | None = None, scheduler: str | None = None, client=None) -> Iterator:
+    """A :class:`distributed.Client` as :func:`run_sweep` makes one: ``client`` itself (not closed), one of the
+    scheduler at ``scheduler``, else of an embedded local cluster of ``workers`` processes (default: the usable
+    CPUs) with one thread each, one task per worker at a time. Several sweeps can share it (``client=``)."""
     if client is not None:
         yield client
         return
@@ -317,7 +320,7 @@ def _run_on_dask(plan: SweepPlan, todo: list[CaseTask], finished, pending: list[
     from distributed import wait
     from distributed.scheduler import KilledWorker
 
-    with _dask_client(workers, scheduler, client) as dc:
+    with dask_client(workers, scheduler, client) as dc:
         dc.wait_for_workers(1, timeout=120)
         n_workers = len(dc.scheduler_info()["workers"])
         plugin = SweepFiles(plan.job, {sha: (name, path.read_bytes()) for sha, (name, path) in plan.files.items()})

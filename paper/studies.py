@@ -13,6 +13,8 @@ function of the tables and is what the tests exercise on synthetic ones.
 """
 from __future__ import annotations
 
+import contextlib
+
 import math
 import time
 from pathlib import Path
@@ -77,16 +79,18 @@ def run_studies(out: Path, *, mode: str = "reduced", workers: int | None = 2, cl
         raise ValueError(f"studies mode {mode!r}: expected one of {', '.join(MODES)}")
     if mode == "none":
         return {}
-    from lpmsm.orchestrator.sweep_run import run_sweep
+    from lpmsm.orchestrator.sweep_run import dask_client, run_sweep
 
     root = Path(out) / "studies"
     frames = {}
-    for name in STUDIES:
-        sweep = reduced_sweep(name, root) if mode == "reduced" else find_sweep(name)
-        t0 = time.perf_counter()
-        frames[name] = df = run_sweep(sweep, root / name, workers=workers, client=client, fmu_dir=fmu_dir)
-        counts = ", ".join(f"{n} {status}" for status, n in df["status"].value_counts().items())
-        progress(f"study {name:<22} {len(df):5d} cases ({mode}: {counts}) {time.perf_counter() - t0:6.1f} s")
+    shared = dask_client(workers, client=client) if workers != 0 or client is not None else contextlib.nullcontext()
+    with shared as dc:  # one cluster for the three studies
+        for name in STUDIES:
+            sweep = reduced_sweep(name, root) if mode == "reduced" else find_sweep(name)
+            t0 = time.perf_counter()
+            frames[name] = df = run_sweep(sweep, root / name, workers=workers, client=dc, fmu_dir=fmu_dir)
+            counts = ", ".join(f"{n} {status}" for status, n in df["status"].value_counts().items())
+            progress(f"study {name:<22} {len(df):5d} cases ({mode}: {counts}) {time.perf_counter() - t0:6.1f} s")
     return frames
 
 
