@@ -11,9 +11,11 @@ case included) and its execution (from the first case submitted to the last row 
 check excluded). Every run's metric column is checked bit for bit against the first in-process run
 before a time is reported.
 
-``dask_overhead_per_case_s`` is (1-worker execution - in-process execution) / cases: what Dask adds
-to a case on one worker (scheduling, transfers, the worker's task machinery), against
-``loop_s``, the master loop of one case (:meth:`Session.evaluate`'s ``stats.wall_time``).
+``dask_overhead_per_case_s`` is, in the fastest 1-worker round, (execution - the sum of the cases'
+own wall times on the worker) / cases: what Dask adds to a case (scheduling, transfers, the gap between
+two tasks), against ``loop_s``, the master loop of one case (:meth:`Session.evaluate`'s
+``stats.wall_time``). ``dask_1_minus_in_process_per_case_s`` compares with the in-process run, where
+the table and the progress share the core with the cases (so it can come out negative).
 """
 from __future__ import annotations
 
@@ -94,6 +96,7 @@ def run_sweep_bench(cases: int = 200, repeat: int = 3, *, fmu_dir=None, progress
                                                "in-process run (or a case failed); no time is reported")
                         times[way]["whole"].append(whole)
                         times[way]["execution"].append(df.attrs["summary"]["wall_s"])
+                        times[way].setdefault("in_case", []).append(float(df["wall_time_s"].sum()))
                         say(f"bench --sweep: round {r + 1}/{repeat} {way}: {cases / whole:.1f} cases/s whole, "
                             f"{cases / df.attrs['summary']['wall_s']:.1f} executing")
             finally:
@@ -114,8 +117,13 @@ def run_sweep_bench(cases: int = 200, repeat: int = 3, *, fmu_dir=None, progress
     out["cases_per_s_2_workers"] = w["dask-2"]["cases_per_s"]
     out["scaling_2_over_1"] = w["dask-2"]["cases_per_s"] / w["dask-1"]["cases_per_s"]
     out["in_process_case_s"] = w["in-process"]["execution_s"]["min"] / cases
-    out["dask_overhead_per_case_s"] = (w["dask-1"]["execution_s"]["min"] - w["in-process"]["execution_s"]["min"]) / cases
+    # what a case costs on one worker beyond its own run there (scheduling, transfers, idle gaps), from the
+    # fastest 1-worker round: its execution time minus the sum of the cases' wall times on the worker
+    best = min(range(repeat), key=lambda i: times["dask-1"]["execution"][i])
+    out["dask_overhead_per_case_s"] = (times["dask-1"]["execution"][best] - times["dask-1"]["in_case"][best]) / cases
     out["dask_overhead_ratio_to_loop"] = out["dask_overhead_per_case_s"] / loop_min
+    out["dask_1_minus_in_process_per_case_s"] = \
+        (w["dask-1"]["execution_s"]["min"] - w["in-process"]["execution_s"]["min"]) / cases
     return out
 
 
@@ -135,6 +143,8 @@ def format_sweep_table(r: dict) -> str:
                      f"{t['whole_s']['min']:>9.3f}s {t['cases_per_s']:>9.1f} {t['cases_per_s_whole']:>10.1f}")
     lines += ["",
               f"2 workers / 1 worker: {r['scaling_2_over_1']:.2f}x; {r['cases_per_s_2_workers']:.1f} cases/s on 2 workers",
-              f"in-process case (check, reset, loop): {1e3 * r['in_process_case_s']:.2f} ms; Dask overhead per case "
-              f"{1e3 * r['dask_overhead_per_case_s']:.2f} ms = {100 * r['dask_overhead_ratio_to_loop']:.1f} % of the loop"]
+              f"in-process case (check, reset, loop, row): {1e3 * r['in_process_case_s']:.2f} ms",
+              f"Dask overhead per case on 1 worker (execution minus the cases' own time on the worker): "
+              f"{1e3 * r['dask_overhead_per_case_s']:.2f} ms = {100 * r['dask_overhead_ratio_to_loop']:.1f} % of the "
+              f"loop; 1 worker minus in-process: {1e3 * r['dask_1_minus_in_process_per_case_s']:+.2f} ms per case"]
     return "\n".join(lines)
