@@ -201,3 +201,24 @@ def test_a_libcosim_trajectory_beyond_the_tolerance_withholds_its_time_and_the_s
     assert set(out["speedup_vs_libcosim_by_placement"]) == {"unpinned"}
     assert "libcosim-pinned: plant.x differs" in out["not_measured"]["speedup_vs_libcosim"]
     assert "time withheld: plant.x differs" in bench.format_table(out)
+
+
+def test_bench_sweep_reports_every_way_with_its_numbers(fmu_dir):
+    """``lpmsm bench --sweep 6 --repeat 2 --json``: the keys, consistent numbers and the table; no timing asserted."""
+    out = io.StringIO()
+    with contextlib.redirect_stdout(out):
+        assert main(["bench", "--sweep", "6", "--repeat", "2", "--json", "--fmu-dir", str(fmu_dir)]) == 0
+    r = json.loads(out.getvalue())
+    assert r["cases"] == 6 and r["repeat"] == 2 and r["interleaved"] is True
+    assert set(r["ways"]) == {"in-process", "dask-1", "dask-2"}
+    for way in r["ways"].values():
+        assert 0 < way["execution_s"]["min"] <= way["execution_s"]["median"]
+        assert way["execution_s"]["min"] <= way["whole_s"]["min"]
+        assert way["cases_per_s"] == pytest.approx(6 / way["execution_s"]["min"])
+    assert r["scaling_2_over_1"] == pytest.approx(r["cases_per_s_2_workers"] / r["cases_per_s_1_worker"])
+    assert 0 < r["loop_s"]["min"] < r["in_process_case_s"]
+    assert math.isfinite(r["dask_overhead_per_case_s"]) and math.isfinite(r["dask_overhead_ratio_to_loop"])
+    from lpmsm.paper.bench_sweep import format_sweep_table
+
+    table = format_sweep_table(r)
+    assert "2 workers / 1 worker:" in table and "Dask overhead per case" in table
