@@ -20,8 +20,8 @@ def register(subparsers) -> None:
     """Add the ``bench`` subcommand."""
     p = subparsers.add_parser("bench", help="time the Fig. 7d co-simulation beside a raw floor loop and libcosim",
                               description=__doc__.split("\n\n")[0].split(": ", 1)[1])
-    p.add_argument("--repeat", type=int, default=5, metavar="N",
-                   help="interleaved rounds, each running every case once (default 5)")
+    p.add_argument("--repeat", type=int, default=None, metavar="N",
+                   help="interleaved rounds, each running every case once (default 5; 3 with --sweep)")
     p.add_argument("--json", action="store_true", help="print one JSON object instead of the table")
     p.add_argument("--memory", action="store_true",
                    help="also measure the memory growth from a 1 s to a 100 s run (adds some 10-30 s)")
@@ -39,7 +39,7 @@ def execute(args: argparse.Namespace) -> int:
     if args.sweep is not None:
         return _sweep(args)
     try:
-        result = run_bench(args.repeat, memory=args.memory, fmu_dir=args.fmu_dir,
+        result = run_bench(5 if args.repeat is None else args.repeat, memory=args.memory, fmu_dir=args.fmu_dir,
                            progress=None if args.json else lambda line: print(line, file=sys.stderr, flush=True))
     except CosimError as exc:
         print(f"lpmsm: error: {exc}", file=sys.stderr)
@@ -53,7 +53,7 @@ def _sweep(args: argparse.Namespace) -> int:
 
     if args.sweep < 1:
         raise SystemExit("lpmsm bench: error: --sweep: expected a number of cases >= 1")
-    repeat = args.repeat if "--repeat" in sys.argv else 3
+    repeat = 3 if args.repeat is None else args.repeat
     result = run_sweep_bench(args.sweep, repeat, fmu_dir=args.fmu_dir,
                              progress=None if args.json else lambda line: print(line, file=sys.stderr, flush=True))
     print(json.dumps(result, allow_nan=False) if args.json else format_sweep_table(result))
