@@ -310,7 +310,7 @@ def dask_client(workers: int | None = None, scheduler: str | None = None, client
     with dask.config.set({"distributed.scheduler.worker-saturation": 1.0,
                           "distributed.scheduler.allowed-failures": 0,
                           "distributed.worker.daemon": False}):
-        with LocalCluster(n_workers=n, threads_per_worker=1, processes=True, dashboard_address=None,
+        with LocalCluster(n_workers=n, threads_per_worker=1, processes=True, dashboard_address="127.0.0.1:0",
                           silence_logs=40) as cluster, Client(cluster) as own:
             yield own
 

@@ -73,7 +73,7 @@ def run_sweep_bench(cases: int = 200, repeat: int = 3, *, fmu_dir=None, progress
             try:
                 for n in (1, 2):
                     t0 = time.perf_counter()
-                    cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True, dashboard_address=None,
+                    cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True, dashboard_address="127.0.0.1:0",
                                            silence_logs=40)
                     clusters[n] = (cluster, Client(cluster))
                     startup[n] = time.perf_counter() - t0

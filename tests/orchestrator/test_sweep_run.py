@@ -101,7 +101,7 @@ def test_same_values_on_zero_one_and_two_workers(paper_sweep, tmp_path):
     one = run_sweep(paper_sweep, tmp_path / "w1", workers=1)
     two = run_sweep(paper_sweep, tmp_path / "w2", workers=2)
     assert _metrics(here) == _metrics(one) == _metrics(two)
-    assert set(two["worker"]) <= set(two["worker"]) and len(set(two["worker"])) == 2
+    assert set(one["worker"]) != set(two["worker"]) and len(set(two["worker"])) == 2 and len(set(one["worker"])) == 1
     assert list(here["case_hash"]) == list(two["case_hash"])
 
 
