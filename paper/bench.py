@@ -77,7 +77,7 @@ from lpmsm.orchestrator.wiring import Setup
 
 __all__ = ["SCENARIO", "TRAJECTORY", "LIBCOSIM_TOLERANCE", "BenchError", "CaseTiming", "machine_info",
            "load_setup", "floor_source", "make_floor", "run_floor", "run_orchestrator", "libcosim_unavailable",
-           "run_libcosim", "run_cold_start", "recorder_us_per_row", "memory_growth", "run_reused",
+           "run_libcosim", "libcosim_run", "run_cold_start", "recorder_us_per_row", "memory_growth", "run_reused",
            "run_bench", "format_table"]
 
 #: The benchmarked scenario.
@@ -408,6 +408,22 @@ def _constant_from_zero(fn: Callable[[float], float], plan) -> bool:
 def run_libcosim(setup: Setup, *, pin: bool) -> tuple[float, list[float], dict]:
     """One timed libcosim run of the Fig. 7d system: (seconds of ``simulate_until``, plant.x at
     every step from 0, notes on CPU placement)."""
+    seconds, signals, placement = libcosim_run(setup, pin=pin)
+    return seconds, signals[".".join(TRAJECTORY)], placement
+
+
+def libcosim_run(setup: Setup, *, pin: bool = False, inputs_at_initialization: bool = True
+                 ) -> tuple[float, dict[str, list[float]], dict]:
+    """Run ``setup``'s system in libcosim (fixed step at the base step, Jacobi-like): (seconds of
+    ``simulate_until``, every recorded Real signal at every step from 0 by ``fmu.var``, notes on CPU
+    placement).
+
+    The external inputs are held by an override manipulator at their t = 0 value from the first step
+    (libcosim has no signal generator: an input that is not constant from t = 0 is refused).
+    ``inputs_at_initialization`` also sets them as initial values, as the orchestrator's master sets
+    them in initialization mode; without it, the outputs after initialization (the sample at t = 0)
+    do not see them yet.
+    """
     from libcosimpy.CosimEnums import CosimVariableType
     from libcosimpy.CosimExecution import CosimExecution
     from libcosimpy.CosimLogging import CosimLogLevel, log_output_level
@@ -464,7 +480,8 @@ def run_libcosim(setup: Setup, *, pin: bool) -> tuple[float, list[float], dict]:
         ok &= execution.add_manipulator(override)
         for drive in plan.drives:  # in initialization (as the master does) and at every step
             value = float(drive.fn(0.0))
-            ok &= execution.real_initial_value(index[drive.dst_unit], vr(drive.dst_unit, drive.dst_var), value)
+            if inputs_at_initialization:
+                ok &= execution.real_initial_value(index[drive.dst_unit], vr(drive.dst_unit, drive.dst_var), value)
             ok &= override.slave_real_values(index[drive.dst_unit], [vr(drive.dst_unit, drive.dst_var)], [value])
         observer = CosimObserver.create_time_series(plan.stop + 16)
         ok &= execution.add_observer(observer)
@@ -479,13 +496,14 @@ def run_libcosim(setup: Setup, *, pin: bool) -> tuple[float, list[float], dict]:
         if not done:
             from libcosimpy._internal import get_last_error_message
             raise BenchError(f"libcosim simulate_until failed: {get_last_error_message()}")
-        xs = _libcosim_samples(observer, index[TRAJECTORY[0]], vr(*TRAJECTORY), plan.stop, int(base_ns))
+        signals = {f"{unit}.{var}": _libcosim_samples(observer, index[unit], vr(unit, var), plan.stop, int(base_ns))
+                   for unit, var in plan.record}
         del execution, observer, override, slaves
         gc.collect()
     finally:
         if pin:
             os.sched_setaffinity(0, affinity)
-    return seconds, xs, placement
+    return seconds, signals, placement
 
 
 def _thread_count() -> int:
