@@ -195,10 +195,13 @@ def _libpython() -> Path:
     return lib
 
 
-def _c_host_run(c_host: Path, fmu: Path, isolated_site: Path, where: Path, *, wrapper=()) -> tuple[int, str, list]:
+def _c_host_run(c_host: Path, fmu: Path, isolated_site: Path, where: Path, *, wrapper=(),
+                env: dict | None = None) -> tuple[int, str, list]:
     """Extract ``fmu`` into ``where``, run the C host on it with stdout and stderr sent to regular files.
 
-    Returns the exit code, the stderr text and the outputs printed (floats).
+    ``env`` replaces the environment of docs/fmus.md's first recipe (libpython preloaded, PYTHONHOME the
+    base prefix, PYTHONPATH a folder with numpy). Returns the exit code, the stderr text and the outputs
+    printed (floats).
     """
     md = read_model_description(str(fmu))
     h, n, drive = _step_size(md), 10, _inputs(md, 1e-3)
@@ -206,9 +209,10 @@ def _c_host_run(c_host: Path, fmu: Path, isolated_site: Path, where: Path, *, wr
         z.extractall(where)
     vr = {v.name: v.valueReference for v in md.modelVariables}
     lib = where / "binaries" / "linux64" / f"{md.coSimulation.modelIdentifier}.so"
-    env = {"PATH": "/usr/bin:/bin", "LD_PRELOAD": str(_libpython()), "PYTHONHOME": sys.base_prefix,
-           "PYTHONPATH": str(isolated_site),
-           "PYTHONNOUSERSITE": "1"}
+    if env is None:
+        env = {"PATH": "/usr/bin:/bin", "LD_PRELOAD": str(_libpython()), "PYTHONHOME": sys.base_prefix,
+               "PYTHONPATH": str(isolated_site),
+               "PYTHONNOUSERSITE": "1"}
     out, err = where / "stdout.txt", where / "stderr.txt"
     with open(out, "w") as fo, open(err, "w") as fe:
         code = subprocess.run(
@@ -237,6 +241,57 @@ def test_runs_in_a_non_python_host(fmu, c_host, isolated_site, tmp_path):
         code, err, got = _c_host_run(c_host, fmu, isolated_site, tmp_path / f"run{k}{'x' * (7 * k)}")
         assert code == 0, f"run {k}: exit {code}: {err[-1500:]}"
         assert got == expected
+
+
+def _fmpy_outputs(fmu: Path, md, h: float, n: int, drive: dict) -> list[float]:
+    ref = Slave(fmu, name="reference")
+    try:
+        for k in range(n):
+            ref.set(**drive)
+            ref.step(k * h, h)
+        return ref.get(*_outputs(md))
+    finally:
+        ref.close()
+
+
+def test_a_non_python_host_with_a_venv_first_on_path(plant_fmu, c_host, isolated_site, tmp_path):
+    """docs/fmus.md's second C-host recipe: libpython preloaded and the venv's bin first on PATH, no
+    PYTHONHOME or PYTHONPATH: the embedded interpreter finds its home and the venv's numpy from the
+    ``python3`` on PATH (the venv's pyvenv.cfg). The plant (numpy) gives fmpy's outputs."""
+    venv_bin = Path(sys.executable).parent
+    if sys.prefix == sys.base_prefix:
+        pytest.skip("the tests do not run in a virtual environment")
+    md = read_model_description(str(plant_fmu))
+    expected = _fmpy_outputs(plant_fmu, md, _step_size(md), 10, _inputs(md, 1e-3))
+    env = {"PATH": f"{venv_bin}:/usr/bin:/bin", "LD_PRELOAD": str(_libpython()), "PYTHONNOUSERSITE": "1"}
+    code, err, got = _c_host_run(c_host, plant_fmu, isolated_site, tmp_path / "run", env=env)
+    assert code == 0, err[-1500:]
+    assert got == expected
+
+
+_SIMULATE_REFUSED = """
+import os, sys
+from fmpy import simulate_fmu
+def logger(env, instance, status, category, message):
+    print(message.decode(), flush=True)
+    os._exit(3)  # fmpy 0.3.32 would retry the refused step for ever
+simulate_fmu(sys.argv[1], stop_time=0.01, output_interval=1.5e-3, debug_logging=True, logger=logger)
+"""
+
+
+def test_fmpy_simulate_fmu_with_the_sample_period_and_logging(controller_fmu):
+    """docs/fmus.md's fmpy recipe: ``simulate_fmu`` with ``output_interval`` the sample period runs. Any
+    other step is refused (fmi2Discard), and fmpy 0.3.32's ``simulate_fmu`` then retries the same step
+    for ever: with ``debug_logging`` the refusal's message reaches the logger (here the child ends there)."""
+    from fmpy import simulate_fmu
+
+    result = simulate_fmu(str(controller_fmu), stop_time=0.01, output_interval=1e-3, start_values={"x_cmd": 1e-3})
+    assert len(result) == 11 and result["time"][-1] == pytest.approx(0.01)
+    proc = subprocess.run([sys.executable, "-c", _SIMULATE_REFUSED, str(controller_fmu)], capture_output=True,
+                          text=True, timeout=120)
+    assert proc.returncode == 3, proc.stderr[-1500:]
+    assert "communication step 0.0015 s at t=0.0 s is not a whole multiple of the sample period Ts=0.001 s" \
+        in proc.stdout
 
 
 @needs_valgrind
