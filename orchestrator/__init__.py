@@ -24,6 +24,7 @@ _API = {
     "scenario_names": "plugins", "find_scenario": "plugins", "provide_fmu": "plugins",
     "CosimError": "errors", "ScenarioError": "errors", "FmuError": "errors", "TimingError": "errors",
     "Interrupted": "errors",
+    "export_ssp": "ssp_export", "load_ssp": "ssp_import",
 }
 
 __all__ = sorted(_API)

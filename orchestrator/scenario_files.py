@@ -25,7 +25,7 @@ import yaml
 from lpmsm.orchestrator.errors import ScenarioError, short, suggest
 from lpmsm.orchestrator.problems import KeyPath, Problems, key_text as _key_text, longest_prefix
 
-__all__ = ["read_yaml", "merge", "load_merged", "apply_overrides"]
+__all__ = ["read_yaml", "parse_yaml", "merge", "merge_tracked", "load_merged", "apply_overrides"]
 
 
 class _Loader(yaml.SafeLoader):
@@ -54,7 +54,11 @@ def read_yaml(path: Path) -> Any:
         raise ScenarioError(f"{path}: scenario file not found") from None
     except OSError as exc:
         raise ScenarioError(f"{path}: cannot read scenario file ({exc.strerror})") from None
-    text = decode_utf8(raw, path)
+    return parse_yaml(decode_utf8(raw, path), path)
+
+
+def parse_yaml(text: str, path: Path) -> Any:
+    """Parse YAML ``text`` read from ``path`` (a file, or the file holding it), as :func:`read_yaml` does."""
     loader = None
     try:
         loader = _Loader(text)
@@ -125,6 +129,12 @@ def _duplicate_keys(node: yaml.Node, path: KeyPath, seen: set[int]):
 def merge(base: Any, over: Any) -> Any:
     """Deep-merge ``over`` onto ``base`` (rules in the module docstring); the inputs are not changed."""
     return _merge(base, {(): Path()}, over, {(): Path()})[0]
+
+
+def merge_tracked(base: Any, base_files: dict[KeyPath, Path], over: Any,
+                  over_files: dict[KeyPath, Path]) -> tuple[Any, dict[KeyPath, Path]]:
+    """:func:`merge`, also merging the files that set each key path (as :func:`load_merged` returns them)."""
+    return _merge(base, base_files, over, over_files)
 
 
 def _lookup(origins: dict[KeyPath, Path], path: KeyPath) -> Path:

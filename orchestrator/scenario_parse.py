@@ -63,12 +63,17 @@ def load_scenario(path: Path | str, overrides: Iterable[str] = ()) -> Scenario:
     return _build(data, path, files, overrides)
 
 
-def parse_scenario(data: dict, *, source: Path | None = None, overrides: Iterable[str] = ()) -> Scenario:
-    """Build a :class:`Scenario` from an already loaded mapping (no includes)."""
+def parse_scenario(data: dict, *, source: Path | None = None, overrides: Iterable[str] = (),
+                   files: dict[KeyPath, Path] | None = None) -> Scenario:
+    """Build a :class:`Scenario` from an already loaded mapping (no includes).
+
+    ``files``: the file that set each key path (as :func:`~lpmsm.orchestrator.scenario_files.load_merged`
+    returns them), for the messages; default: every key set by ``source``.
+    """
     where = Path(source).resolve() if source else Path("<scenario>")
     if not isinstance(data, dict):
         raise ScenarioError(f"{where}: (top level): expected a mapping of scenario keys")
-    return _build(data, where, {(): where}, overrides)
+    return _build(data, where, {(): where} if files is None else files, overrides)
 
 
 # --------------------------------------------------------------------------- building

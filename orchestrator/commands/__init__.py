@@ -3,7 +3,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-__all__ = ["add_fmu_dir_option"]
+__all__ = ["add_fmu_dir_option", "add_overlay_option", "ssp_or_path"]
 
 
 def add_fmu_dir_option(parser, flag: str = "--fmu-dir") -> None:
@@ -11,3 +11,24 @@ def add_fmu_dir_option(parser, flag: str = "--fmu-dir") -> None:
     parser.add_argument(flag, dest="fmu_dir", metavar="DIR", type=Path, default=None,
                         help="cache folder of the built-in FMUs (default $LPMSM_FMU_DIR, "
                              "else ~/.cache/lpmsm-cosim/fmus)")
+
+
+def add_overlay_option(parser) -> None:
+    """Add ``--scenario OVERLAY.yaml``, merged on top of an SSP package's scenario (``args.overlay``)."""
+    parser.add_argument("--scenario", dest="overlay", metavar="OVERLAY.yaml", type=Path, default=None,
+                        help="with an SSP package: a scenario YAML merged on top of what the package says "
+                             "(steps, inputs, record, metrics, ...; docs/ssp.md)")
+
+
+def ssp_or_path(args):
+    """``args.scenario`` as given, or, for an ``.ssp`` package, its scenario (``--set`` and ``--scenario`` applied).
+
+    A ``--scenario`` overlay without an ``.ssp`` package is a usage error."""
+    from lpmsm.orchestrator.ssp_import import is_ssp, load_ssp
+
+    if not is_ssp(args.scenario):
+        if args.overlay is not None:
+            raise SystemExit("lpmsm: error: --scenario OVERLAY applies to an SSP package (.ssp); "
+                             "a YAML scenario includes its bases with 'include'")
+        return args.scenario
+    return load_ssp(args.scenario, overlay=args.overlay, overrides=args.overrides, fmu_dir=args.fmu_dir)

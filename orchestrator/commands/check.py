@@ -7,7 +7,7 @@ import argparse
 from pathlib import Path
 
 from lpmsm.orchestrator import plugins
-from lpmsm.orchestrator.commands import add_fmu_dir_option
+from lpmsm.orchestrator.commands import add_fmu_dir_option, add_overlay_option, ssp_or_path
 from lpmsm.orchestrator.scenario_files import read_yaml
 from lpmsm.orchestrator.runner import prepare
 from lpmsm.orchestrator.timebase import fmt_seconds
@@ -21,7 +21,8 @@ def register(subparsers) -> None:
                                           "and algebraic loops (built-in FMUs are built if missing). Given a "
                                           "sweep file (one with a 'base' key), check the sweep and every case "
                                           "it expands to.")
-    p.add_argument("scenario", help="scenario or sweep YAML file, or a shipped scenario or sweep name")
+    p.add_argument("scenario", help="scenario or sweep YAML file, a shipped scenario or sweep name, or an SSP package (.ssp)")
+    add_overlay_option(p)
     p.add_argument("--set", dest="overrides", metavar="FMU.VAR=VALUE", action="append", default=[],
                    help="override a start value (repeatable)")
     add_fmu_dir_option(p)
@@ -39,9 +40,10 @@ def is_sweep(text: str) -> bool:
 
 
 def execute(args: argparse.Namespace) -> int:
-    if is_sweep(args.scenario):
+    target = ssp_or_path(args)
+    if target is args.scenario and is_sweep(args.scenario):
         return _check_sweep(args)
-    setup = prepare(args.scenario, overrides=args.overrides, fmu_dir=args.fmu_dir)
+    setup = prepare(target, overrides=args.overrides, fmu_dir=args.fmu_dir)
     plan, scn = setup.plan, setup.scenario
     print(f"{scn.source}: ok ({scn.name})")
     print(f"  base step {fmt_seconds(plan.base)}, stop {fmt_seconds(scn.stop_time)} = {plan.stop} ticks, "

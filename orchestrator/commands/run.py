@@ -6,7 +6,7 @@ import argparse
 import math
 import sys
 
-from lpmsm.orchestrator.commands import add_fmu_dir_option
+from lpmsm.orchestrator.commands import add_fmu_dir_option, add_overlay_option, ssp_or_path
 from lpmsm.orchestrator.runner import run_scenario
 
 __all__ = ["register", "execute", "format_metrics"]
@@ -16,7 +16,8 @@ def register(subparsers) -> None:
     p = subparsers.add_parser("run", help="run a scenario and write its results directory",
                               description="Run a co-simulation scenario; write signals.csv (or signals.npy), "
                                           "metrics.json, scenario.yaml and run.json into the results directory.")
-    p.add_argument("scenario", help="scenario YAML file or shipped scenario name (lpmsm scenarios)")
+    p.add_argument("scenario", help="scenario YAML file, shipped scenario name (lpmsm scenarios) or SSP package (.ssp)")
+    add_overlay_option(p)
     p.add_argument("--out", metavar="DIR", help="results directory (default results/<scenario name>)")
     p.add_argument("--set", dest="overrides", metavar="FMU.VAR=VALUE", action="append", default=[],
                    help="override a start value (repeatable), e.g. --set plant.M=13.65")
@@ -50,7 +51,7 @@ def execute(args: argparse.Namespace) -> int:
         _progress(fraction)
 
     try:
-        run = run_scenario(args.scenario, args.out, overrides=args.overrides, fmu_dir=args.fmu_dir,
+        run = run_scenario(ssp_or_path(args), args.out, overrides=args.overrides, fmu_dir=args.fmu_dir,
                            progress=None if args.quiet else progress, record_format=args.record_format)
     finally:
         if shown:
