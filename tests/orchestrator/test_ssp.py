@@ -281,3 +281,46 @@ def test_a_package_that_cannot_be_read_is_one_line(files, expected, tmp_path, cl
 def test_an_overlay_needs_a_package(tmp_path, capsys):
     with pytest.raises(SystemExit, match="--scenario OVERLAY applies to an SSP package"):
         main(["run", "fig7d-proposed", "--scenario", str(tmp_path / "o.yaml")])
+
+
+def test_a_plant_with_declared_units_gets_ssd_units(tmp_path, c_plant_fmu, fmu_dir, schemas):
+    """The C plant declares units (A, N, m/s, N/A, ...): its connectors carry them and ssd:Units defines each; the
+    package validates, runs, and gives the YAML's results."""
+    yaml_file = write_scenario(tmp_path / "c.yaml", f"""
+        include: {find_scenario("fig3a-nominal-step")}
+        name: fig3a-c-plant
+        stop_time: 0.05
+        fmus:
+          plant: {{fmu: {c_plant_fmu}}}
+        """)
+    ssp = tmp_path / "c.ssp"
+    export_ssp(yaml_file, ssp, fmu_dir=fmu_dir)
+    with zipfile.ZipFile(ssp) as zf:
+        ssd = zf.read(SSD_NAME)
+    _validate(schemas["Description"], ssd, SSD_NAME)
+    root = ET.fromstring(ssd)
+    units = {u.get("name"): u.find("ssc:BaseUnit", NS).attrib for u in root.findall("ssd:Units/ssc:Unit", NS)}
+    assert {n: units[n] for n in ("A", "N", "m/s", "N/A")} == {
+        "A": {"A": "1"}, "N": {"kg": "1", "m": "1", "s": "-2"}, "m/s": {"m": "1", "s": "-1"},
+        "N/A": {"kg": "1", "m": "1", "s": "-2", "A": "-1"}}
+    plant = root.find("ssd:System/ssd:Elements/ssd:Component[@name='plant']", NS)
+    assert plant.find("ssd:Connectors/ssd:Connector[@name='v']/ssc:Real", NS).get("unit") == "m/s"
+    run_scenario(load_ssp(ssp, fmu_dir=fmu_dir), tmp_path / "ssp")
+    run_scenario(yaml_file, tmp_path / "yaml", fmu_dir=fmu_dir)
+    _same_results(tmp_path / "ssp", tmp_path / "yaml")
+
+
+@pytest.mark.parametrize("unit, expected", [
+    ("m/s2", ({"m": 1, "s": -2}, 1.0)),
+    ("N.m", ({"kg": 1, "m": 2, "s": -2}, 1.0)),
+    ("kg.m2", ({"kg": 1, "m": 2}, 1.0)),
+    ("mm", ({"m": 1}, 1e-3)),
+    ("1/s", ({"s": -1}, 1.0)),
+    ("V/A", ({"kg": 1, "m": 2, "s": -3, "A": -2}, 1.0)),
+    ("V/(m/s)", None),
+    ("furlong", None),
+])
+def test_unit_exponents(unit, expected):
+    from lpmsm.orchestrator.ssp_export import unit_exponents
+
+    assert unit_exponents(unit) == expected
