@@ -19,7 +19,15 @@ when that stamp differs, so one cache folder serves any install and any
 checkout.  Each build writes a temporary file and renames it into place, so
 processes building the same FMU at once never see a partial file.  pythonfmu 0.7.0's
 linux64 binary is corrected in every built FMU by :mod:`lpmsm.fmus.pythonfmu_patch`
-(fmi2Discard no longer reported as terminated; no use after free at process exit).
+(fmi2Discard no longer reported as terminated; no use after free at process exit), and so is
+pythonfmu3 0.3.4's x86_64-linux binary (the same use after free).
+
+The FMI 3.0 builds (``plant3``, ``controller3``, ``observer3``; :func:`names` ``(3)``) are built with
+pythonfmu3 from the same files: a thin script per FMU (``fmus/<fmu>/lpmsm_<fmu>3_fmu.py``) whose
+class subclasses the FMI 2.0 slave, which it imports from a package of its own
+(``FmuSource.package``, e.g. ``lpmsm_plant3``) holding the FMI 2.0 script, the model modules and
+the shared modules at their paths in ``fmus/``; that package's ``__init__`` sets ``FMI_VERSION = 3``,
+which makes its ``lpmsm_slave_common`` build on pythonfmu3.
 """
 from __future__ import annotations
 
@@ -36,7 +44,8 @@ from pathlib import Path
 
 from lpmsm.fmus.pythonfmu_patch import patch_fmu
 
-__all__ = ["FmuSource", "BUILTIN", "fmu_path", "source_digest", "is_stale", "build", "ensure_built", "build_all"]
+__all__ = ["FmuSource", "BUILTIN", "names", "fmu_path", "source_digest", "is_stale", "build", "ensure_built",
+           "build_all"]
 
 HERE = Path(__file__).resolve().parent
 STAMP_SUFFIX = ".sources"
@@ -62,6 +71,13 @@ class FmuSource:
         Modules whose source is shared with other FMUs: module name inside this
         FMU -> source file.  Each is shipped as ``<name>.py``; the name must be
         unique to this FMU.
+    fmi_version : int
+        2 (built with pythonfmu) or 3 (built with pythonfmu3).
+    package : str
+        FMI 3.0 builds: the project files are shipped inside a package of this name, at their
+        paths relative to ``fmus/`` (so the FMI 2.0 scripts and models import each other as in
+        ``lpmsm.fmus``), with an ``__init__.py`` saying ``FMI_VERSION = 3``; the name must be
+        unique to this FMU.
     """
 
     model: str
@@ -69,6 +85,8 @@ class FmuSource:
     project_files: tuple[Path, ...]
     documentation: Path
     shared: Mapping[str, Path] = field(default_factory=dict)
+    fmi_version: int = 2
+    package: str = ""
 
     def __post_init__(self) -> None:
         for name in self.shared:
@@ -76,8 +94,16 @@ class FmuSource:
                 raise ValueError(f"FMU {self.model}: shared module name {name!r} is not a Python identifier")
 
     def module_names(self) -> tuple[str, ...]:
-        """Names of the top-level modules the FMU ships (script, project files, shared modules)."""
+        """Names of the top-level modules the FMU ships (script, project files or package, shared modules)."""
+        if self.package:
+            return (self.script.stem, self.package, *self.shared)
         return (self.script.stem, *(p.stem for p in self.project_files), *self.shared)
+
+    def shipped_names(self) -> tuple[tuple[str, Path], ...]:
+        """(path inside the FMU's resources, source file) of the project files and shared modules."""
+        files = tuple((f"{self.package}/{p.relative_to(HERE).as_posix()}" if self.package else p.name, p)
+                      for p in self.project_files)
+        return (*files, *((f"{m}.py", p) for m, p in self.shared.items()))
 
     def sources(self) -> tuple[Path, ...]:
         """All files whose change makes a built FMU stale."""
@@ -113,6 +139,26 @@ BUILTIN: dict[str, FmuSource] = {
     ),
 }
 
+#: The FMI 3.0 builds of the three (``lpmsm build --fmi 3``; scenarios: ``fmu: plant3`` ...), built with
+#: pythonfmu3 from the same sources: the FMI 2.0 script and the model, shipped in a package of their own.
+for _name in ("plant", "controller", "observer"):
+    _src = BUILTIN[_name]
+    _dir = _src.script.parent
+    BUILTIN[f"{_name}3"] = FmuSource(
+        model=f"{_src.model}3", script=_dir / f"lpmsm_{_name}3_fmu.py",
+        project_files=(_src.script, *_src.project_files,
+                       HERE / "lpmsm_slave_common.py", HERE / "lpmsm_paper_values.py"),
+        documentation=_src.documentation, fmi_version=3, package=f"lpmsm_{_name}3")
+del _name, _src, _dir
+
+#: ``__init__.py`` of every package of an FMI 3.0 build (read by ``lpmsm_slave_common``).
+FMI3_PACKAGE_INIT = '"""The modules of one FMI 3.0 build (lpmsm.fmus.build)."""\nFMI_VERSION = 3\n'
+
+
+def names(fmi_version: int = 2) -> tuple[str, ...]:
+    """Names of the built-in FMUs of one FMI version (2: plant, controller, observer; 3: plant3, ...)."""
+    return tuple(name for name, src in BUILTIN.items() if src.fmi_version == fmi_version)
+
 
 def _check_module_names(sources: Mapping[str, FmuSource]) -> None:
     """Raise ValueError when one module name is shipped twice, in one FMU or by two."""
@@ -143,9 +189,9 @@ def fmu_path(name: str, out_dir: Path | str) -> Path:
 def source_digest(name: str) -> str:
     """sha256 of what FMU ``name`` is built from: pythonfmu's version, module names, file contents, binary patches."""
     src = _source(name)
-    h = hashlib.sha256(f"pythonfmu {_pythonfmu_version()}\n{src.model}\n".encode())
-    shipped = [(src.script.name, src.script), *((p.name, p) for p in src.project_files),
-               *((f"{m}.py", p) for m, p in src.shared.items()),
+    tool = _BUILDER[src.fmi_version]
+    h = hashlib.sha256(f"{tool} {_pythonfmu_version(tool)}\n{src.model}\n".encode())
+    shipped = [(src.script.name, src.script), *src.shipped_names(),
                *((f"documentation/{p.relative_to(src.documentation)}", p)
                  for p in sorted(src.documentation.rglob("*")) if p.is_file()),
                ("binary patches", PATCH_MODULE)]
@@ -153,14 +199,20 @@ def source_digest(name: str) -> str:
         data = path.read_bytes()
         h.update(f"{shipped_as}\n{len(data)}\n".encode())
         h.update(data)
+    if src.package:
+        h.update(f"{src.package}/__init__.py\n{FMI3_PACKAGE_INIT}".encode())
     return h.hexdigest()
 
 
+#: The package that builds the FMUs of each FMI version.
+_BUILDER = {2: "pythonfmu", 3: "pythonfmu3"}
+
+
 @functools.cache
-def _pythonfmu_version() -> str:
+def _pythonfmu_version(tool: str = "pythonfmu") -> str:
     from importlib.metadata import version
 
-    return version("pythonfmu")
+    return version(tool)
 
 
 def _stamp(target: Path) -> Path:
@@ -178,19 +230,36 @@ def is_stale(name: str, out_dir: Path | str) -> bool:
 
 # Run in the child interpreter.  Shared modules are copied under their FMU-specific names into a
 # temporary folder on sys.path: pythonfmu imports the script (and so its imports) before packing.
+# FMI 3.0 builds: the project files go into the package folder job["package"] (at their paths inside
+# fmus/, with an __init__.py in every folder), which is then the one project file.
 _BUILD_CODE = """
-import json, shutil, sys, tempfile
+import importlib, json, shutil, sys, tempfile
 from pathlib import Path
-from pythonfmu.builder import FmuBuilder
 job = json.loads(sys.argv[1])
+FmuBuilder = importlib.import_module(job["builder"] + ".builder").FmuBuilder
 with tempfile.TemporaryDirectory(prefix="lpmsm_shared_") as tmp:
     files = list(job["files"])
+    if job["package"]:
+        root = Path(tmp) / job["package"]
+        root.mkdir()
+        (root / "__init__.py").write_text(job["init"])
+        for inside, source in job["packaged"]:
+            target = root / inside
+            target.parent.mkdir(parents=True, exist_ok=True)
+            (target.parent / "__init__.py").touch()
+            shutil.copyfile(source, target)
+        files = [str(root)]
     for name, source in job["shared"].items():
         target = Path(tmp) / (name + ".py")
         shutil.copyfile(source, target)
         files.append(str(target))
     sys.path.insert(0, tmp)
-    FmuBuilder.build_FMU(job["script"], dest=job["dest"], project_files=files, documentation_folder=job["docs"])
+    if job["package"]:  # pythonfmu3 writes <dest folder>/<model>.fmu
+        built = FmuBuilder.build_FMU(job["script"], dest=Path(tmp) / "out", project_files=files,
+                                     documentation_folder=job["docs"])
+        shutil.move(built, job["dest"])
+    else:
+        FmuBuilder.build_FMU(job["script"], dest=job["dest"], project_files=files, documentation_folder=job["docs"])
 """
 
 
@@ -210,13 +279,16 @@ def build(name: str, out_dir: Path | str) -> Path:
     os.close(fd)
     try:
         job = {"script": str(src.script), "dest": tmp, "docs": str(src.documentation),
-               "files": [str(p) for p in src.project_files], "shared": {k: str(p) for k, p in src.shared.items()}}
+               "files": [] if src.package else [str(p) for p in src.project_files],
+               "shared": {k: str(p) for k, p in src.shared.items()}, "builder": _BUILDER[src.fmi_version],
+               "package": src.package, "init": FMI3_PACKAGE_INIT,
+               "packaged": [(p.relative_to(HERE).as_posix(), str(p)) for p in src.project_files] if src.package else []}
         cmd = [sys.executable, "-c", _BUILD_CODE, json.dumps(job)]
         proc = subprocess.run(cmd, capture_output=True, text=True)
         if proc.returncode != 0 or not Path(tmp).stat().st_size:
             lines = (proc.stderr or proc.stdout).strip().splitlines() or ["no output"]
             raise RuntimeError(f"building FMU {name!r} ({src.script.name}) failed: {lines[-1]}")
-        patch_fmu(tmp, src.model)
+        patch_fmu(tmp, src.model, "linux64" if src.fmi_version == 2 else "x86_64-linux")
         os.replace(tmp, target)
         _write_atomic(_stamp(target), digest + "\n")
     finally:
@@ -236,6 +308,6 @@ def ensure_built(name: str, out_dir: Path | str) -> Path:
     return build(name, out_dir) if is_stale(name, out_dir) else fmu_path(name, out_dir)
 
 
-def build_all(out_dir: Path | str, *, force: bool = True) -> dict[str, Path]:
-    """Build every built-in FMU (only stale ones unless ``force``); return name -> path."""
-    return {name: (build(name, out_dir) if force else ensure_built(name, out_dir)) for name in BUILTIN}
+def build_all(out_dir: Path | str, *, force: bool = True, fmi_version: int = 2) -> dict[str, Path]:
+    """Build every built-in FMU of ``fmi_version`` (only stale ones unless ``force``); return name -> path."""
+    return {name: (build(name, out_dir) if force else ensure_built(name, out_dir)) for name in names(fmi_version)}

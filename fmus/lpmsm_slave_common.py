@@ -57,6 +57,13 @@ observer) do alike:
 
 The plant's step is its own (it checks its own clock and takes partial steps
 of any length), on :class:`GuardedSlave`.
+
+FMI 2.0 or 3.0: the module builds on pythonfmu's ``Fmi2Slave``, or, when it is shipped in the
+package of an FMI 3.0 build whose ``__init__`` says ``FMI_VERSION = 3`` (``lpmsm.fmus.build``),
+on pythonfmu3's ``Fmi3Slave``; it exports that API's variable types and enumerations under
+version-free names (``Real`` is ``Float64`` and ``Integer`` ``Int32`` in FMI 3.0, ``Causality``,
+``Variability``, ``Initial``, ``Status``), which the slave scripts declare their variables with,
+so one script serves both.  :class:`IndependentTime` adds FMI 3.0's ``time`` variable.
 """
 from __future__ import annotations
 
@@ -65,10 +72,31 @@ import math
 from abc import abstractmethod
 from operator import attrgetter
 
-from pythonfmu import Fmi2Causality, Fmi2Slave, Fmi2Variability
-from pythonfmu.enums import Fmi2Status
+try:  # the FMI 3.0 builds ship this module inside a package of their own, whose __init__ says FMI_VERSION = 3
+    from . import FMI_VERSION
+except ImportError:  # an FMI 2.0 FMU (a top-level module), or the project's lpmsm.fmus
+    FMI_VERSION = 2
 
-__all__ = ["STEP_RTOL", "STEP_ANNOTATION_TOOL", "GuardedSlave", "SampledSlave", "samples_in"]
+if FMI_VERSION == 3:
+    from pythonfmu3 import Boolean, DefaultExperiment
+    from pythonfmu3 import Fmi3Causality as Causality
+    from pythonfmu3 import Fmi3Initial as Initial
+    from pythonfmu3 import Fmi3Slave as Slave
+    from pythonfmu3 import Fmi3Status as Status
+    from pythonfmu3 import Fmi3Variability as Variability
+    from pythonfmu3 import Float64 as Real
+    from pythonfmu3 import Int32 as Integer
+else:
+    from pythonfmu import Boolean, DefaultExperiment, Integer, Real
+    from pythonfmu import Fmi2Causality as Causality
+    from pythonfmu import Fmi2Initial as Initial
+    from pythonfmu import Fmi2Slave as Slave
+    from pythonfmu import Fmi2Variability as Variability
+    from pythonfmu.enums import Fmi2Status as Status
+
+__all__ = ["STEP_RTOL", "STEP_ANNOTATION_TOOL", "FMI_VERSION", "GuardedSlave", "SampledSlave", "samples_in",
+           "declare_no_feedthrough", "IndependentTime",
+           "Boolean", "Causality", "DefaultExperiment", "Initial", "Integer", "Real", "Status", "Variability"]
 
 #: Tolerance [1] of the check ``|h - n Ts| <= STEP_RTOL * Ts`` on the communication step.
 STEP_RTOL = 1e-6
@@ -94,7 +122,7 @@ def _values_getter(names: tuple[str, ...]):
     return get if len(names) > 1 else (lambda obj: (get(obj),))
 
 
-class GuardedSlave(Fmi2Slave):
+class GuardedSlave(Slave):
     """Base of the project's slaves: the FMI rule on fixed and tunable parameters, from declared variability.
 
     A subclass calls :meth:`_freeze_parameters` at the end of initialization
@@ -105,8 +133,17 @@ class GuardedSlave(Fmi2Slave):
     refused value is refused again at the next step).
     """
 
+    #: Model-description attributes a slave declares on its class.
+    _CLASS_ATTRIBUTES = ("author", "license", "version", "copyright", "description", "default_experiment")
+
     def __init__(self, **kwargs):
         super().__init__(**kwargs)
+        if FMI_VERSION == 3:  # pythonfmu3's __init__ sets them all to None on the instance, hiding the class's
+            for name in self._CLASS_ATTRIBUTES:
+                for cls in type(self).__mro__:
+                    if name in cls.__dict__:
+                        setattr(self, name, cls.__dict__[name])
+                        break
         self._fixed_names: tuple[str, ...] = ()
         self._fixed_values: tuple = ()
         self._fixed_getter = _values_getter(())
@@ -135,17 +172,29 @@ class GuardedSlave(Fmi2Slave):
             batch = self._real_setters[key] = None if names is None else (names, self._has_parameter(key))
         if batch is None:
             self._parameters_set = True
-            return super().set_real(vrs, values)
+            return self._standard_set_real(vrs, values)
         names, parameters = batch
         if parameters:
             self._parameters_set = True
         for name, value in zip(names, values):
             setattr(self, name, value)
 
+    # FMI 3.0 names of the same calls (pythonfmu3's fmi3GetFloat64/fmi3SetFloat64 callbacks)
+    get_float64 = get_real
+    set_float64 = set_real
+
     # Every other way an FMI host can change a parameter marks the parameters as set.
     def set_integer(self, vrs, values):
         self._parameters_set = True
         return super().set_integer(vrs, values)
+
+    def set_int32(self, vrs, values):   # FMI 3.0
+        self._parameters_set = True
+        return super().set_int32(vrs, values)
+
+    def set_int64(self, vrs, values):   # FMI 3.0
+        self._parameters_set = True
+        return super().set_int64(vrs, values)
 
     def set_boolean(self, vrs, values):
         self._parameters_set = True
@@ -159,9 +208,13 @@ class GuardedSlave(Fmi2Slave):
         self._parameters_set = True
         return super()._set_fmu_state(state)
 
+    def _standard_set_real(self, vrs, values):
+        """pythonfmu's own setter of Real (FMI 3.0: Float64) variables, with its checks and errors."""
+        return (Slave.set_float64 if FMI_VERSION == 3 else Slave.set_real)(self, vrs, values)
+
     def _has_parameter(self, vrs: tuple[int, ...]) -> bool:
         """True when one of the variables ``vrs`` is a parameter."""
-        return any(self.vars[vr].causality == Fmi2Causality.parameter for vr in vrs)
+        return any(self.vars[vr].causality == Causality.parameter for vr in vrs)
 
     def _parameters_pending(self) -> bool:
         """True when a parameter may have been set since :meth:`_parameters_checked` was last called.
@@ -178,8 +231,6 @@ class GuardedSlave(Fmi2Slave):
 
     def _batch_names(self, vrs: tuple[int, ...], *, setter: bool) -> tuple[str, ...] | None:
         """Attribute names of Real variables ``vrs``, or None where the standard path must serve."""
-        from pythonfmu import Real
-
         names = []
         for vr in vrs:
             var = self.vars.get(vr)
@@ -191,23 +242,36 @@ class GuardedSlave(Fmi2Slave):
     def _batch_getter(self, vrs: tuple[int, ...]):
         names = self._batch_names(vrs, setter=False)
         if names is None or not names:
-            return lambda obj: Fmi2Slave.get_real(obj, list(vrs))
+            standard = Slave.get_float64 if FMI_VERSION == 3 else Slave.get_real
+            return lambda obj: standard(obj, list(vrs))
         get = attrgetter(*names)
         if len(names) == 1:
             return lambda obj: [float(get(obj))]
         return lambda obj: list(map(float, get(obj)))   # map in C: no comprehension frame per call
 
-    def _parameters_of(self, variability: Fmi2Variability) -> tuple[str, ...]:
+    def to_xml(self, model_options=None):
+        """Model description; in an FMI 3.0 build with ``canHandleVariableCommunicationStepSize="true"``.
+
+        pythonfmu3 0.3.4 writes that attribute from the wrong option (always ``false``); true is
+        what pythonfmu declares for FMI 2.0 and what the slaves' own step checks decide
+        (:class:`SampledSlave` declares false).
+        """
+        root = super().to_xml({} if model_options is None else model_options)
+        if FMI_VERSION == 3:
+            root.find("CoSimulation").set("canHandleVariableCommunicationStepSize", "true")
+        return root
+
+    def _parameters_of(self, variability: Variability) -> tuple[str, ...]:
         """Names of the registered parameters declared with ``variability``, in registration order."""
         return tuple(v.name for v in self.vars.values()
-                     if v.causality == Fmi2Causality.parameter and v.variability == variability)
+                     if v.causality == Causality.parameter and v.variability == variability)
 
     def _freeze_parameters(self) -> None:
         """End of initialization: remember the fixed parameters' values and the tunable ones' as applied."""
-        self._fixed_names = self._parameters_of(Fmi2Variability.fixed)
+        self._fixed_names = self._parameters_of(Variability.fixed)
         self._fixed_getter = _values_getter(self._fixed_names)
         self._fixed_values = self._fixed_getter(self)
-        self._tunable_getter = _values_getter(self._parameters_of(Fmi2Variability.tunable))
+        self._tunable_getter = _values_getter(self._parameters_of(Variability.tunable))
         self._tunable_applied = self._tunable_getter(self)
 
     def _fixed_change(self) -> str | None:
@@ -290,7 +354,7 @@ class SampledSlave(GuardedSlave):
         return None
 
     def _fail(self, reason: str) -> bool:
-        self.log(f"{type(self).__name__}: {reason}", Fmi2Status.error)
+        self.log(f"{type(self).__name__}: {reason}", Status.error)
         return False
 
     def exit_initialization_mode(self):
@@ -361,22 +425,61 @@ class SampledSlave(GuardedSlave):
         return reason
 
     def _output_names(self) -> tuple[str, ...]:
-        return tuple(v.name for v in self.vars.values() if v.causality == Fmi2Causality.output)
+        return tuple(v.name for v in self.vars.values() if v.causality == Causality.output)
 
     def to_xml(self, model_options=None):
-        """Model description declaring the step rule (whole multiples of ``Ts``) in FMI 2.0 terms.
+        """Model description declaring the step rule (whole multiples of ``Ts``).
 
         ``canHandleVariableCommunicationStepSize="false"`` and the vendor annotation
         ``<Tool name="lpmsm-cosim"><CommunicationStep multipleOf=<default Ts> parameter="Ts"/>``,
-        placed where FMI 2.0 puts ``VendorAnnotations`` (after ``DefaultExperiment``).
+        placed where FMI 2.0 puts ``VendorAnnotations`` (after ``DefaultExperiment``); in an
+        FMI 3.0 build the same element in ``<Annotations><Annotation type="lpmsm-cosim">``, where
+        FMI 3.0 puts it.
         """
         from xml.etree.ElementTree import Element, SubElement
 
         root = super().to_xml({} if model_options is None else model_options)
         root.find("CoSimulation").set("canHandleVariableCommunicationStepSize", "false")
-        annotations = Element("VendorAnnotations")
-        tool = SubElement(annotations, "Tool", name=STEP_ANNOTATION_TOOL)
+        if FMI_VERSION == 3:
+            annotations = Element("Annotations")
+            tool = SubElement(annotations, "Annotation", type=STEP_ANNOTATION_TOOL)
+        else:
+            annotations = Element("VendorAnnotations")
+            tool = SubElement(annotations, "Tool", name=STEP_ANNOTATION_TOOL)
         SubElement(tool, "CommunicationStep", multipleOf=repr(float(self.Ts)), parameter="Ts")
-        children = list(root)
-        root.insert(children.index(root.find("ModelVariables")), annotations)
+        if FMI_VERSION == 3:  # FMI 3.0: the last child
+            root.append(annotations)
+        else:
+            children = list(root)
+            root.insert(children.index(root.find("ModelVariables")), annotations)
         return root
+
+
+def declare_no_feedthrough(root) -> None:
+    """Declare ``dependencies=""`` (no direct feedthrough) on every output of model description ``root``.
+
+    FMI 2.0 lists the outputs as ``ModelStructure/Outputs/Unknown``, FMI 3.0 as ``ModelStructure/Output``.
+    """
+    path = "ModelStructure/Output" if FMI_VERSION == 3 else "ModelStructure/Outputs/Unknown"
+    for unknown in root.iterfind(path):
+        unknown.set("dependencies", "")
+
+
+class IndependentTime:
+    """FMI 3.0's independent variable ``time`` [s], for the FMI 3.0 builds (put first among the bases).
+
+    FMI 3.0 requires exactly one variable of causality ``independent`` (FMI 2.0 has it implicitly);
+    its value is the end of the last accepted step (the start time before the first step).
+    """
+
+    def __init__(self, **kwargs):
+        super().__init__(**kwargs)
+        self.time = 0.0
+        self.register_variable(Real("time", causality=Causality.independent, variability=Variability.continuous,
+                                    description="Simulation time [s]: the end of the last accepted step"))
+
+    def do_step(self, current_time, step_size):
+        accepted = super().do_step(current_time, step_size)
+        if accepted:
+            self.time = current_time + step_size
+        return accepted

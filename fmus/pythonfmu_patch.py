@@ -76,6 +76,15 @@ PATCHES: dict[str, tuple[BytePatch, ...]] = {
         BytePatch(offset=0x16f30, old=bytes.fromhex("f30f1efa" "e9"), new=bytes.fromhex("f30f1efa" "c3"),
                   why="onLibraryUnload: no second release of pyState after the exit handlers freed it"),
     ),
+    # pythonfmu3 0.3.4's resources/binaries/x86_64-linux/libpythonfmu-export.so (the FMI 3.0 builds): the same
+    # wrapper code with the same defect 2 (valgrind: "Invalid read ... at finalizePythonInterpreter" at exit);
+    # defect 1 is not in it (fmi3DoStep reports termination only through terminateSimulation, which a
+    # do_step returning False leaves alone).
+    "53fd71ba834c18dea2df15d7e67b3a42441e7a607757cb5ac825ff98b505b580": (
+        BytePatch(offset=0x16b80, old=bytes.fromhex("e9ebbfffff"), new=bytes.fromhex("c3ebbfffff"),
+                  why="onLibraryUnload (pythonfmu3 0.3.4): no second release of pyState after the exit handlers "
+                      "freed it"),
+    ),
 }
 
 
@@ -91,7 +100,8 @@ def patch_binary(data: bytes) -> bytes:
     patches = PATCHES.get(digest)
     if patches is None:
         raise PatchError(f"unknown pythonfmu linux64 binary (sha256 {digest}); the patches in "
-                         f"{Path(__file__).name} are for pythonfmu 0.7.0 only: review them for this version")
+                         f"{Path(__file__).name} are for pythonfmu 0.7.0 and pythonfmu3 0.3.4 only: "
+                         "review them for this version")
     out = bytearray(data)
     for p in patches:
         found = bytes(out[p.offset:p.offset + len(p.old)])
@@ -101,14 +111,16 @@ def patch_binary(data: bytes) -> bytes:
     return bytes(out)
 
 
-def patch_fmu(path: Path | str, model_identifier: str) -> None:
-    """Patch ``binaries/linux64/<model_identifier>.so`` inside the FMU file ``path`` in place.
+def patch_fmu(path: Path | str, model_identifier: str, platform: str = "linux64") -> None:
+    """Patch ``binaries/<platform>/<model_identifier>.so`` inside the FMU file ``path`` in place.
+
+    ``platform``: ``linux64`` (FMI 2.0) or ``x86_64-linux`` (FMI 3.0).
 
     The archive is rewritten entry by entry (same names, order, dates, compression and
     permissions) into a temporary file beside it, which then replaces it.
     """
     path = Path(path)
-    member = f"binaries/linux64/{model_identifier}.so"
+    member = f"binaries/{platform}/{model_identifier}.so"
     fd, tmp = tempfile.mkstemp(prefix=f".{path.stem}-", suffix=".fmu", dir=path.parent)
     os.close(fd)
     try:

@@ -79,7 +79,8 @@ class FmuInfo:
     ``step_multiple_of`` (seconds) and ``step_parameter``: the FMU takes only communication
     steps that are whole multiples of the parameter ``step_parameter`` (default value
     ``step_multiple_of``), from the vendor annotation ``<Tool name="lpmsm-cosim">
-    <CommunicationStep multipleOf=... parameter=.../>`` (:func:`_step_annotation`); None when
+    <CommunicationStep multipleOf=... parameter=.../>`` (FMI 3.0: ``<Annotation type="lpmsm-cosim">``,
+    :func:`_step_annotation`); None when
     the model description has none.
     """
 
@@ -134,7 +135,10 @@ STEP_ANNOTATION_TOOL = "lpmsm-cosim"
 
 
 def _step_annotation(path: Path) -> tuple[Fraction | None, str | None]:
-    """``(multipleOf, parameter)`` of the FMU's ``CommunicationStep`` vendor annotation, or (None, None)."""
+    """``(multipleOf, parameter)`` of the FMU's ``CommunicationStep`` vendor annotation, or (None, None).
+
+    FMI 2.0 puts it in ``VendorAnnotations/Tool[@name]``, FMI 3.0 in ``Annotations/Annotation[@type]``.
+    """
     import xml.etree.ElementTree as ET
     import zipfile
 
@@ -143,8 +147,10 @@ def _step_annotation(path: Path) -> tuple[Fraction | None, str | None]:
             root = ET.fromstring(zf.read("modelDescription.xml"))
     except (OSError, KeyError, zipfile.BadZipFile, ET.ParseError):
         return None, None
-    for tool in root.iterfind("VendorAnnotations/Tool"):
-        step = tool.find("CommunicationStep") if tool.get("name") == STEP_ANNOTATION_TOOL else None
+    tools = [(tool, tool.get("name")) for tool in root.iterfind("VendorAnnotations/Tool")]
+    tools += [(tool, tool.get("type")) for tool in root.iterfind("Annotations/Annotation")]
+    for tool, tool_name in tools:
+        step = tool.find("CommunicationStep") if tool_name == STEP_ANNOTATION_TOOL else None
         if step is not None:
             try:
                 multiple = Fraction(step.get("multipleOf", ""))

@@ -202,7 +202,7 @@ def build_report(out: Path | str = "report", *, fmu_dir: Path | str | None = Non
     """
     out = Path(out)
     target = Path(fmu_dir) if fmu_dir is not None else default_fmu_dir()
-    for name in fmu_build.BUILTIN:  # up front, so that the build shows as progress
+    for name in fmu_build.names(2):  # up front, so that the build shows as progress (the cases use FMI 2.0)
         if fmu_build.is_stale(name, target):
             progress(f"building the {name} FMU into {target}")
             try:

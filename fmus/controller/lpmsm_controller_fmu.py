@@ -22,27 +22,34 @@ from __future__ import annotations
 
 import math
 
-from pythonfmu import Boolean, DefaultExperiment, Fmi2Causality, Fmi2Initial, Fmi2Variability, Real
+try:  # inside a package: the FMI 3.0 build (lpmsm_controller3_fmu.py), or the project's lpmsm.fmus.controller
+    from .. import lpmsm_slave_common as slave
+    from .lpmsm_controller_model import ControllerParams
+    from .lpmsm_controller_model import TwoDofController as ControllerModel
+except ImportError:  # the FMI 2.0 FMU: top-level modules
+    import lpmsm_controller_slave as slave  # fmus/lpmsm_slave_common.py, shipped under this FMU's own name
+    from lpmsm_controller_model import ControllerParams
+    from lpmsm_controller_model import TwoDofController as ControllerModel
 
-import lpmsm_controller_slave as slave  # fmus/lpmsm_slave_common.py, shipped under this FMU's own name
-from lpmsm_controller_model import ControllerParams
-from lpmsm_controller_model import TwoDofController as ControllerModel
+# FMI 2.0 or 3.0 (pythonfmu or pythonfmu3), as the slave module imported them (slave.FMI_VERSION)
+Boolean, DefaultExperiment, Real = slave.Boolean, slave.DefaultExperiment, slave.Real
+Causality, Initial, Variability = slave.Causality, slave.Initial, slave.Variability
 
 #: (name, description, variability) of every Real parameter, in ControllerParams' units.
 _REAL_PARAMETERS = (
-    ("Kvp", "P velocity gain [A/V] (eq. 5; paper 2.407)", Fmi2Variability.tunable),
+    ("Kvp", "P velocity gain [A/V] (eq. 5; paper 2.407)", Variability.tunable),
     ("mu_dr", "repeated pole of the reference model G_dr = (mu_dr/(s+mu_dr))^2 [rad/s] (eq. 7, 10)",
-     Fmi2Variability.fixed),
-    ("Kpp", "proportional gain of the position PI G_pc = Kpp + Kpi/s [V/V] (eq. 31)", Fmi2Variability.tunable),
-    ("Kpi", "integral gain of the position PI G_pc [1/s] (eq. 31)", Fmi2Variability.tunable),
-    ("M", "nominal moving mass used by the feedforward G_fc [kg] (eq. 11)", Fmi2Variability.tunable),
-    ("D", "nominal viscous damping used by the feedforward G_fc [kg/s] (eq. 11)", Fmi2Variability.tunable),
-    ("Kt", "force constant [N/A]", Fmi2Variability.tunable),
-    ("Kx", "position sensing factor [V/m] (1 cm = 1 V)", Fmi2Variability.tunable),
-    ("Kv", "velocity sensing factor after Kx [s] (sensed velocity Kx*Kv*v volts)", Fmi2Variability.tunable),
-    ("Ts", "sample period [s]; every communication step is a whole multiple of it", Fmi2Variability.fixed),
+     Variability.fixed),
+    ("Kpp", "proportional gain of the position PI G_pc = Kpp + Kpi/s [V/V] (eq. 31)", Variability.tunable),
+    ("Kpi", "integral gain of the position PI G_pc [1/s] (eq. 31)", Variability.tunable),
+    ("M", "nominal moving mass used by the feedforward G_fc [kg] (eq. 11)", Variability.tunable),
+    ("D", "nominal viscous damping used by the feedforward G_fc [kg/s] (eq. 11)", Variability.tunable),
+    ("Kt", "force constant [N/A]", Variability.tunable),
+    ("Kx", "position sensing factor [V/m] (1 cm = 1 V)", Variability.tunable),
+    ("Kv", "velocity sensing factor after Kx [s] (sensed velocity Kx*Kv*v volts)", Variability.tunable),
+    ("Ts", "sample period [s]; every communication step is a whole multiple of it", Variability.fixed),
     ("w", "robust compensation weight w of w(s) = w/(1+tau s) [1], used by the adapted feedforward (eq. 36-37)",
-     Fmi2Variability.tunable),
+     Variability.tunable),
 )
 
 
@@ -73,24 +80,24 @@ class TwoDofController(slave.SampledSlave):
         self.x_ref = 0.0
         self.e_x = 0.0
 
-        inp = dict(causality=Fmi2Causality.input, variability=Fmi2Variability.continuous)
+        inp = dict(causality=Causality.input, variability=Variability.continuous)
         self.register_variable(Real("x_cmd", description="position command [m]", **inp))
         self.register_variable(Real("x", description="measured position [m]", **inp))
         self.register_variable(Real("v", description="measured velocity [m/s]", **inp))
         self.register_variable(Real("dM_hat", description="identified mass change [kg] (adapted feedforward)", **inp))
         self.register_variable(Real("dD_hat", description="identified damping change [kg/s] (adapted feedforward)",
                                     **inp))
-        out = dict(causality=Fmi2Causality.output, variability=Fmi2Variability.discrete, initial=Fmi2Initial.exact)
+        out = dict(causality=Causality.output, variability=Variability.discrete, initial=Initial.exact)
         self.register_variable(Real("iq_c", description="2-DOF q-axis current command [A] "
                                     "(feedforward + position PI + velocity P), held over the step", **out))
         self.register_variable(Real("x_ref", description="reference-model output G_dr(x_cmd) [m]", **out))
         self.register_variable(Real("e_x", description="tracking error x_ref - x [m]", **out))
         for name, text, variability in _REAL_PARAMETERS:
-            self.register_variable(Real(name, description=text, causality=Fmi2Causality.parameter,
+            self.register_variable(Real(name, description=text, causality=Causality.parameter,
                                         variability=variability))
         self.register_variable(Boolean(
             "adapt_ffc", description="adapt the feedforward: M_eq = M + (1-w) dM_hat, D_eq = D + (1-w) dD_hat "
-            "(eq. 36-37)", causality=Fmi2Causality.parameter, variability=Fmi2Variability.tunable))
+            "(eq. 36-37)", causality=Causality.parameter, variability=Variability.tunable))
 
     def _params(self) -> ControllerParams:
         values = {name: float(getattr(self, name)) for name, _, _ in _REAL_PARAMETERS}

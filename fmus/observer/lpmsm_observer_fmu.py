@@ -19,14 +19,21 @@ from __future__ import annotations
 
 import math
 
-from pythonfmu import Boolean, DefaultExperiment, Fmi2Causality, Fmi2Initial, Fmi2Variability, Integer, Real
+try:  # inside a package: the FMI 3.0 build (lpmsm_observer3_fmu.py), or the project's lpmsm.fmus.observer
+    from .. import lpmsm_slave_common as slave
+    from .lpmsm_observer_model import DisturbanceObserver as ObserverModel
+    from .lpmsm_observer_model import ObserverParams
+except ImportError:  # the FMI 2.0 FMU: top-level modules
+    import lpmsm_observer_slave as slave  # fmus/lpmsm_slave_common.py, shipped under this FMU's own name
+    from lpmsm_observer_model import DisturbanceObserver as ObserverModel
+    from lpmsm_observer_model import ObserverParams
 
-import lpmsm_observer_slave as slave  # fmus/lpmsm_slave_common.py, shipped under this FMU's own name
-from lpmsm_observer_model import DisturbanceObserver as ObserverModel
-from lpmsm_observer_model import ObserverParams
+# FMI 2.0 or 3.0 (pythonfmu or pythonfmu3), as the slave module imported them (slave.FMI_VERSION)
+Boolean, DefaultExperiment, Integer, Real = slave.Boolean, slave.DefaultExperiment, slave.Integer, slave.Real
+Causality, Initial, Variability = slave.Causality, slave.Initial, slave.Variability
 
-_TUNABLE = Fmi2Variability.tunable
-_FIXED = Fmi2Variability.fixed
+_TUNABLE = Variability.tunable
+_FIXED = Variability.fixed
 
 #: (name, FMI type, description, variability) of every parameter, in ObserverParams' units.
 _PARAMETERS = (
@@ -82,11 +89,11 @@ class DisturbanceObserver(slave.SampledSlave):
         self.dM_hat = 0.0
         self.dD_hat = 0.0
 
-        inp = dict(causality=Fmi2Causality.input, variability=Fmi2Variability.continuous)
+        inp = dict(causality=Causality.input, variability=Variability.continuous)
         self.register_variable(Real("iq_c", description="controller current command [A]", **inp))
         self.register_variable(Real("v", description="measured velocity [m/s]", **inp))
         self.register_variable(Real("x", description="measured position [m]", **inp))
-        out = dict(causality=Fmi2Causality.output, variability=Fmi2Variability.discrete, initial=Fmi2Initial.exact)
+        out = dict(causality=Causality.output, variability=Variability.discrete, initial=Initial.exact)
         self.register_variable(Real("iq_ref", description="total current command to the plant, iq_c + iq_comp "
                                     "after the current limit i_max [A]", **out))
         self.register_variable(Real("iq_comp", description="compensation current w(s) eps_d [A]", **out))
@@ -97,7 +104,7 @@ class DisturbanceObserver(slave.SampledSlave):
         self.register_variable(Real("dM_hat", description="identified mass change [kg]", **out))
         self.register_variable(Real("dD_hat", description="identified damping change [kg/s]", **out))
         for name, kind, text, variability in _PARAMETERS:
-            self.register_variable(kind(name, description=text, causality=Fmi2Causality.parameter,
+            self.register_variable(kind(name, description=text, causality=Causality.parameter,
                                         variability=variability))
 
     def _params(self) -> ObserverParams:

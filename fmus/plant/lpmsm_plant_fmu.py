@@ -18,13 +18,18 @@ from __future__ import annotations
 
 import math
 
-from pythonfmu import Boolean, DefaultExperiment, Fmi2Causality, Fmi2Initial, Fmi2Variability, Integer, Real
-from pythonfmu.enums import Fmi2Status
+try:  # inside a package: the FMI 3.0 build (lpmsm_plant3_fmu.py), or the project's lpmsm.fmus.plant
+    from . import lpmsm_plant_model as model
+    from .. import lpmsm_slave_common as slave
+except ImportError:  # the FMI 2.0 FMU: top-level modules
+    import lpmsm_plant_model as model
+    import lpmsm_plant_slave as slave  # fmus/lpmsm_slave_common.py, shipped under this FMU's own name
 
-import lpmsm_plant_model as model
-import lpmsm_plant_slave as slave  # fmus/lpmsm_slave_common.py, shipped under this FMU's own name
+# FMI 2.0 or 3.0 (pythonfmu or pythonfmu3), as the slave module imported them (slave.FMI_VERSION)
+Boolean, DefaultExperiment, Integer, Real = slave.Boolean, slave.DefaultExperiment, slave.Integer, slave.Real
+Causality, Initial, Variability, Status = slave.Causality, slave.Initial, slave.Variability, slave.Status
 
-_PAR, _TUN, _FIX = Fmi2Causality.parameter, Fmi2Variability.tunable, Fmi2Variability.fixed
+_PAR, _TUN, _FIX = Causality.parameter, Variability.tunable, Variability.fixed
 
 #: Parameters that a scenario may change while running (variability tunable).
 TUNABLE = ("M", "D", "Kt", "i_max")
@@ -83,19 +88,19 @@ class LpmsmPlant(slave.GuardedSlave):
         self._step_whole = 0
 
         reg = self.register_variable
-        reg(Real("iq_ref", causality=Fmi2Causality.input, variability=Fmi2Variability.continuous,
+        reg(Real("iq_ref", causality=Causality.input, variability=Variability.continuous,
                  description="q-axis current command [A]; clamped to +-i_max"))
-        reg(Real("f_load", causality=Fmi2Causality.input, variability=Fmi2Variability.continuous,
+        reg(Real("f_load", causality=Causality.input, variability=Variability.continuous,
                  description="Load force [N], positive opposes motion (eq. 1)"))
-        out = dict(causality=Fmi2Causality.output, variability=Fmi2Variability.continuous,
-                   initial=Fmi2Initial.exact)
+        out = dict(causality=Causality.output, variability=Variability.continuous,
+                   initial=Initial.exact)
         reg(Real("x", description="Encoder position [m]; rounded to x_resolution when quantize is on, "
                                   "plus noise of std sigma_x", **out))
         reg(Real("v", description="Velocity [m/s], plus noise of std sigma_v", **out))
         reg(Real("iq", description="Actual q-axis current [A] (ideal loop: the limited command)", **out))
         reg(Real("f_e", description="Electromagnetic force Kt*iq [N]", **out))
-        loc = dict(causality=Fmi2Causality.local, variability=Fmi2Variability.continuous,
-                   initial=Fmi2Initial.exact)
+        loc = dict(causality=Causality.local, variability=Variability.continuous,
+                   initial=Initial.exact)
         reg(Real("x_true", description="Position without quantization or noise [m]", **loc))
         reg(Real("v_true", description="Velocity without noise [m/s]", **loc))
         reg(Real("u_q", description="q-axis inverter voltage held since the last 30 kHz tick [V]", **loc))
@@ -128,8 +133,7 @@ class LpmsmPlant(slave.GuardedSlave):
         otherwise declare nothing, which FMI reads as "depends on every input").
         """
         root = super().to_xml({} if model_options is None else model_options)
-        for unknown in root.iterfind("ModelStructure/Outputs/Unknown"):
-            unknown.set("dependencies", "")
+        slave.declare_no_feedthrough(root)
         return root
 
     # -- helpers ---------------------------------------------------------------
@@ -157,8 +161,8 @@ class LpmsmPlant(slave.GuardedSlave):
         self.iq = s.i
         self.f_e = self.Kt * s.i
 
-    def _refuse(self, reason: str, status: Fmi2Status = Fmi2Status.discard) -> bool:
-        category = "logStatusError" if status == Fmi2Status.error else "logStatusDiscard"
+    def _refuse(self, reason: str, status: Status = Status.discard) -> bool:
+        category = "logStatusError" if status == Status.error else "logStatusDiscard"
         self.log(f"{self.instance_name}: {reason}", status, category)
         return False
 
@@ -186,16 +190,16 @@ class LpmsmPlant(slave.GuardedSlave):
             self._publish()
         except Exception as exc:  # reported at the first do_step: a raise here would be fmi2Fatal
             self._failure = f"initialization failed: {type(exc).__name__}: {exc}"
-            self.log(f"{self.instance_name}: {self._failure}", Fmi2Status.error, "logStatusError")
+            self.log(f"{self.instance_name}: {self._failure}", Status.error, "logStatusError")
 
     def do_step(self, current_time, step_size):
         try:
             if self._failure:
-                return self._refuse(self._failure, Fmi2Status.error)
+                return self._refuse(self._failure, Status.error)
             if self._parameters_pending():
                 reason = self._fixed_change()
                 if reason is not None:
-                    return self._refuse(f"{reason} (at t={current_time!r} s)", Fmi2Status.error)
+                    return self._refuse(f"{reason} (at t={current_time!r} s)", Status.error)
                 d = self._refresh()
                 self._parameters_checked()
             else:
@@ -225,4 +229,4 @@ class LpmsmPlant(slave.GuardedSlave):
             return True
         except Exception as exc:
             return self._refuse(f"do_step(t={current_time!r}, h={step_size!r}) failed: "
-                                f"{type(exc).__name__}: {exc}", Fmi2Status.error)
+                                f"{type(exc).__name__}: {exc}", Status.error)

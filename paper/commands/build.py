@@ -1,4 +1,6 @@
-"""Build the three FMUs (plant, controller, observer) and print their paths: ``lpmsm build [--out DIR]``.
+"""Build the three FMUs (plant, controller, observer) and print their paths: ``lpmsm build [--out DIR] [--fmi 3]``.
+
+``--fmi 3`` builds their FMI 3.0 versions instead (plant3, controller3, observer3, with pythonfmu3).
 
 The work is done by :func:`lpmsm.fmus.build.build_all`; this module only parses the
 options and turns a failed build into a one-line :class:`~lpmsm.orchestrator.errors.FmuError`.
@@ -22,11 +24,14 @@ def register(subparsers) -> None:
     add_fmu_dir_option(p, "--out")
     p.add_argument("--stale-only", action="store_true",
                    help="rebuild only FMUs that are missing or built from other sources")
+    p.add_argument("--fmi", type=int, choices=(2, 3), default=2,
+                   help="FMI version: 2 (default; pythonfmu) or 3 (plant3, controller3, observer3; pythonfmu3)")
     p.set_defaults(execute=_execute)
 
 
-def build_fmus(out: Path | str | None = None, *, stale_only: bool = False) -> dict[str, Path]:
-    """Build every built-in FMU into ``out`` (default: the FMU cache); return name -> path of the ``.fmu`` file.
+def build_fmus(out: Path | str | None = None, *, stale_only: bool = False, fmi_version: int = 2) -> dict[str, Path]:
+    """Build the built-in FMUs of ``fmi_version`` (2 or 3) into ``out`` (default: the FMU cache); return
+    name -> path of the ``.fmu`` file.
 
     Raises
     ------
@@ -35,7 +40,7 @@ def build_fmus(out: Path | str | None = None, *, stale_only: bool = False) -> di
     """
     out = Path(out) if out is not None else default_fmu_dir()
     try:
-        return fmu_build.build_all(out, force=not stale_only)
+        return fmu_build.build_all(out, force=not stale_only, fmi_version=fmi_version)
     except RuntimeError as exc:
         raise FmuError(str(exc), function="build") from exc
     except OSError as exc:
@@ -43,6 +48,6 @@ def build_fmus(out: Path | str | None = None, *, stale_only: bool = False) -> di
 
 
 def _execute(args) -> int:
-    for name, path in build_fmus(args.fmu_dir, stale_only=args.stale_only).items():
+    for name, path in build_fmus(args.fmu_dir, stale_only=args.stale_only, fmi_version=args.fmi).items():
         print(f"{name:<11} {path}")
     return 0

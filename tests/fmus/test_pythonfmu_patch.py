@@ -40,7 +40,7 @@ def test_the_patch_changes_two_bytes_of_the_known_binary():
 
 def test_another_binary_is_refused():
     with pytest.raises(patch.PatchError, match=r"unknown pythonfmu linux64 binary \(sha256 [0-9a-f]{64}\); the "
-                                               r"patches in pythonfmu_patch\.py are for pythonfmu 0\.7\.0 only"):
+                                               r"patches in pythonfmu_patch\.py are for pythonfmu 0\.7\.0 and pythonfmu3 0\.3\.4 only"):
         patch.patch_binary(ORIGINAL.read_bytes() + b"\0")
 
 
