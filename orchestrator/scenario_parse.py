@@ -17,7 +17,7 @@ from typing import Any, Iterable
 
 from lpmsm.orchestrator import plugins
 from lpmsm.orchestrator.errors import ScenarioError, short, suggest
-from lpmsm.orchestrator.problems import KeyPath, Origins, Problems
+from lpmsm.orchestrator.problems import KeyPath, Origins, Problems, longest_prefix
 from lpmsm.orchestrator.scenario import (ALGORITHMS, METRIC_KINDS, Connection, Constant, CsvSignal, EventSpec, FmuSpec,
                                    InputSpec, MasterSpec, MetricSpec, Ramp, RecordSpec, Scenario, Sine, Step, Table,
                                    VarRef)
@@ -168,7 +168,9 @@ def _build(data: dict, source: Path, files: dict[KeyPath, Path], overrides: Iter
         problems.add((), "empty scenario: expected a mapping with at least stop_time and fmus")
         problems.raise_if_any(origins)
     _keys(data, (), TOP_KEYS, problems, required=("stop_time", "fmus"))
-    name = _name(data, source, problems)
+    name = _name(data, source, problems, inherited=_set_elsewhere(files, ("name",), source))
+    if name != data.get("name", name):  # the resolved scenario says the name the run has
+        data = {**data, "name": name}
     description = data.get("description", "")
     if not isinstance(description, str):
         problems.add(("description",), f"expected a string, got {_kind(description)}")
@@ -213,9 +215,19 @@ def _build(data: dict, source: Path, files: dict[KeyPath, Path], overrides: Iter
                     record=record, metrics=tuple(metrics), resolved=data, origins=origins)
 
 
-def _name(data: dict, source: Path, problems: Problems) -> str:
-    """The run name: the ``name`` key or the file stem, one safe path component (:data:`RUN_NAME`)."""
-    name = data.get("name", source.stem)
+def _set_elsewhere(files: dict[KeyPath, Path], path: KeyPath, source: Path) -> bool:
+    """True if the key at ``path`` comes from another file than ``source`` (an included one)."""
+    where = longest_prefix(files, path)
+    return where is not None and files[where] is not None and Path(files[where]).resolve() != Path(source).resolve()
+
+
+def _name(data: dict, source: Path, problems: Problems, *, inherited: bool = False) -> str:
+    """The run name: the ``name`` key or the file stem, one safe path component (:data:`RUN_NAME`).
+
+    A ``name`` only inherited from an included file does not name this scenario's runs: a variant that
+    includes a case and changes, say, its plant gets its own results folder (the file stem), not the
+    case's."""
+    name = source.stem if inherited else data.get("name", source.stem)
     if not isinstance(name, str):
         problems.add(("name",), f"expected a string, got {_kind(name)}")
         return source.stem

@@ -244,3 +244,19 @@ def test_the_documented_example_parses(tmp_path):
     s = parse_scenario(data, source=tmp_path / "demo.yaml")
     assert [f.name for f in s.fmus] == ["plant", "controller", "observer"]
     assert {str(c.dst): c.delay for c in s.connections}["plant.iq_ref"] == Fraction(1, 500)
+
+
+def test_a_name_only_inherited_from_an_include_is_not_the_variants(tmp_path):
+    """A two-line variant of a case gets its own results folder (its file stem), not the case's name."""
+    from lpmsm.orchestrator.plugins import find_scenario
+    from lpmsm.orchestrator.scenario_parse import load_scenario
+
+    case = find_scenario("fig7d-proposed")
+    variant = tmp_path / "fig7d-heavier.yaml"
+    variant.write_text(f"include: {case}\nfmus: {{plant: {{start: {{M: 20.0}}}}}}\n")
+    scn = load_scenario(variant)
+    assert scn.name == "fig7d-heavier" and scn.resolved["name"] == "fig7d-heavier"
+    named = tmp_path / "named.yaml"
+    named.write_text(f"include: {case}\nname: my-run\n")
+    assert load_scenario(named).name == "my-run"
+    assert load_scenario(case).name == "fig7d-proposed"  # a case that names itself keeps its name
