@@ -114,3 +114,17 @@ def test_a_sweep_from_an_empty_directory(installed, tmp_path):
     case1 = next(r for r in rows[1:] if r.startswith("1,"))
     assert case1.split(",")[3] == repr(single)  # bit for bit, through the workers
     assert (work / "s" / "results.parquet").is_file()
+
+
+def test_ssp_and_fmi3_from_an_empty_directory(installed, tmp_path):
+    """`lpmsm export-ssp`, `lpmsm run system.ssp` and `lpmsm build --fmi 3` from the installed package."""
+    bin_dir, _, env = installed
+    work = _empty_dir(tmp_path, "work")
+    _run([bin_dir / "lpmsm", "export-ssp", "fig7d-proposed", "-o", "fig7d.ssp"], cwd=work, env=env)
+    _run([bin_dir / "lpmsm", "run", "fig7d.ssp", "--out", "from-ssp", "--quiet"], cwd=work, env=env)
+    _run([bin_dir / "lpmsm", "run", "fig7d-proposed", "--out", "from-yaml", "--quiet"], cwd=work, env=env)
+    for name in ("signals.csv", "metrics.json"):
+        assert (work / "from-ssp" / name).read_bytes() == (work / "from-yaml" / name).read_bytes()
+    _run([bin_dir / "lpmsm", "build", "--fmi", "3", "--out", "fmus3"], cwd=work, env=env)
+    assert sorted(p.name for p in (work / "fmus3").glob("*.fmu")) == ["DisturbanceObserver3.fmu", "LpmsmPlant3.fmu",
+                                                                    "TwoDofController3.fmu"]
