@@ -111,6 +111,17 @@ BUILTIN: dict[str, FmuSource] = {
         shared={"lpmsm_observer_slave": HERE / "lpmsm_slave_common.py",
                 "lpmsm_observer_paper_values": HERE / "lpmsm_paper_values.py"},
     ),
+    # A plant with a resonance (docs/fmus.md, "Replacing the plant"): the rigid plant's model is shipped
+    # as a shared module, its current loop reused, not copied; it finds the paper values by its own name.
+    "two_mass_plant": FmuSource(
+        model="LpmsmTwoMassPlant",
+        script=HERE / "two_mass" / "lpmsm_two_mass_fmu.py",
+        project_files=(HERE / "two_mass" / "lpmsm_two_mass_model.py",),
+        documentation=HERE / "two_mass" / "documentation",
+        shared={"lpmsm_two_mass_slave": HERE / "lpmsm_slave_common.py",
+                "lpmsm_two_mass_rigid_model": HERE / "plant" / "lpmsm_plant_model.py",
+                "lpmsm_two_mass_rigid_paper_values": HERE / "lpmsm_paper_values.py"},
+    ),
 }
 
 

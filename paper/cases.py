@@ -20,7 +20,7 @@ from lpmsm.orchestrator.plotting import Layout
 from lpmsm.paper.layouts import STEP_PANELS as _STEP_PANELS
 from lpmsm.paper.layouts import TRACKING_PANELS as _TRACKING_PANELS
 
-__all__ = ["Published", "Case", "Figure", "CASES", "FIGURES", "PAPER_UNITS", "case"]
+__all__ = ["Published", "Case", "Figure", "CASES", "FIGURES", "RESONANCE", "PAPER_UNITS", "case"]
 
 #: How the report shows a metric next to the paper: (unit label, factor from SI).
 PAPER_UNITS: dict[str, tuple[str, float]] = {
@@ -155,6 +155,7 @@ CASES: tuple[Case, ...] = (
         "peak_current_command": "M_eq = M + (1 - w) dM carries half of dM in the feedforward; the "
                                 "compensation w(s) eps_d adds the rest with the lag of its filters.",
     }),
+    Case(id="fig7d_two_mass", scenario="fig7d-two-mass.yaml", label="d, load on a spring (two-mass plant)"),
     Case(id="fig8b", scenario="fig8b-2dofc.yaml", label="b: 2DOFC"),
     Case(id="fig8c", scenario="fig8c-robust.yaml", label="c: 2DOFC + RC"),
     Case(id="fig8d", scenario="fig8d-proposed.yaml", label="d: proposed"),
@@ -217,6 +218,12 @@ FIGURES: tuple[Figure, ...] = (
     Figure(id="fig12", title="Fig. 12 conditions: dM = 11.08 kg, 10 Hz sine, 2 ms dead time",
            cases=("fig12b", "fig12c", "fig12d"), panels=_TRACKING_PANELS),
 )
+
+#: Not a figure of the paper: Fig. 7d on the rigid plant and on the two-mass plant (docs/fmus.md, "Replacing
+#: the plant"), its own section of the report.
+RESONANCE = Figure(id="fig7d-two-mass", title="The proposed scheme on a plant with a resonance (Fig. 7d conditions, "
+                                             "the 9.1 kg added mass on a 2e5 N/m spring)",
+                   cases=("fig7d", "fig7d_two_mass"), panels=_STEP_PANELS)
 
 
 def case(case_id: str) -> Case:

@@ -8,6 +8,8 @@ Each case of :data:`lpmsm.paper.cases.CASES` is run with
 * ``report.md``: one table per figure (quantity, paper, ours, difference) and a
   discussion of every difference over 10 %;
 * ``<figure id>.png``: the curves of one figure overlaid, in the paper's layout;
+* "the proposed scheme on a plant with a resonance": Fig. 7d on the rigid and the two-mass plant,
+  a table (``resonance`` in ``report.json``) and ``fig7d-two-mass.png``;
 * the studies of :mod:`lpmsm.paper.studies` (Fig. 6 by simulation, the Monte Carlo of the
   schemes, the w trade-off): a section of ``report.md``, ``studies`` in ``report.json``,
   ``fig6.png``, ``robustness.png``, ``w-tradeoff.png`` and ``studies/NAME/`` per sweep.
@@ -22,7 +24,7 @@ from typing import Callable
 
 from lpmsm.fmus import build as fmu_build
 from lpmsm.orchestrator.errors import CosimError
-from lpmsm.paper.cases import CASES, FIGURES, PAPER_UNITS, Case
+from lpmsm.paper.cases import CASES, FIGURES, PAPER_UNITS, RESONANCE, Case
 from lpmsm.orchestrator.results import load_result, write_json
 from lpmsm.orchestrator.plugins import default_fmu_dir
 from lpmsm.orchestrator.runner import run_scenario
@@ -148,6 +150,34 @@ def _figure_table(fig, results: dict[str, CaseResult], discussion: list[str], sh
     return lines + [""]
 
 
+def _resonance_section(out: Path, results: dict[str, CaseResult], plots: bool) -> tuple[list[str], dict]:
+    """Fig. 7d on the rigid and the two-mass plant side by side: markdown lines, JSON data, ``fig7d-two-mass.png``."""
+    rigid, two = RESONANCE.cases
+    if not {rigid, two} <= results.keys():
+        return [], {}
+    if plots:
+        from lpmsm.orchestrator.plotting import plot_results
+
+        plot_results([load_result(results[cid].out_dir) for cid in RESONANCE.cases], out / f"{RESONANCE.id}.png",
+                     layout=RESONANCE.panels, title=RESONANCE.title, t_max=RESONANCE.t_max,
+                     labels=["rigid plant (LpmsmPlant)", "two-mass plant (LpmsmTwoMassPlant)"])
+    lines = [f"## {RESONANCE.title}", "",
+             f"`{results[two].case.scenario}`: Fig. 7d with the plant FMU swapped for the two-mass plant (motor "
+             "4.55 kg, load 9.1 kg, k = 2e5 N/m, c = 300 N s/m: resonance 40.9 Hz, damping ratio 0.19; "
+             "docs/fmus.md, 'Replacing the plant'). Position and velocity are the motor's.", "",
+             f"![{RESONANCE.id}]({RESONANCE.id}.png)", "",
+             "| quantity | rigid plant | two-mass plant | unit |", "|---|---|---|---|"]
+    data = {}
+    for name in ("tracking_error_2norm", "peak_current_command", "overshoot", "rise_time_90", "dM_hat_0.1s"):
+        if name in results[rigid].metrics and name in results[two].metrics:
+            a, b = _value(results, rigid, name), _value(results, two, name)
+            (sa, unit), (sb, _) = (_shown(name, a, results[rigid].metrics[name]["unit"]),
+                                   _shown(name, b, results[rigid].metrics[name]["unit"]))
+            lines.append(f"| {name} | {sa} | {sb} | {unit} |")
+            data[name] = {"rigid": a, "two_mass": b, "unit": results[rigid].metrics[name]["unit"]}
+    return lines + [""], data
+
+
 def write_report(out: Path, results: dict[str, CaseResult], *, plots: bool = True,
                  studies: tuple[list[str], dict] = ((), {})) -> dict:
     """Write ``report.json``, ``report.md`` and the figures into ``out``; return the JSON data.
@@ -159,6 +189,9 @@ def write_report(out: Path, results: dict[str, CaseResult], *, plots: bool = Tru
     checks = comparisons(results)
     data = {cid: _entry(r) for cid, r in results.items()}
     data["comparisons"] = checks
+    resonance_lines, resonance = _resonance_section(out, results, plots)
+    if resonance:
+        data["resonance"] = resonance
     study_lines, study_data = studies
     if study_data:
         data["studies"] = study_data
@@ -183,6 +216,7 @@ def write_report(out: Path, results: dict[str, CaseResult], *, plots: bool = Tru
     for fig in FIGURES:
         if set(fig.cases) <= results.keys():
             lines += _figure_table(fig, results, discussion, shown)
+    lines += resonance_lines
     lines += ["## The paper's statements, checked", "", "| statement | holds | numbers |", "|---|---|---|"]
     for name, chk in checks.items():
         nums = ", ".join(f"{k} = {val:.4g}" for k, val in chk.items() if isinstance(val, float))

@@ -32,3 +32,9 @@ def controller_fmu(fmu_dir) -> Path:
 def observer_fmu(fmu_dir) -> Path:
     """Freshly built DisturbanceObserver.fmu."""
     return fmu_build.ensure_built("observer", fmu_dir)
+
+
+@pytest.fixture(scope="session")
+def two_mass_plant_fmu(fmu_dir) -> Path:
+    """Freshly built LpmsmTwoMassPlant.fmu (the example of a replacement plant)."""
+    return fmu_build.ensure_built("two_mass_plant", fmu_dir)

@@ -53,8 +53,12 @@ import numpy as np
 
 try:  # inside the project package
     from .. import lpmsm_paper_values as paper
-except ImportError:  # inside the FMU: fmus/lpmsm_paper_values.py, shipped under this FMU's own name
-    import lpmsm_plant_paper_values as paper
+except ImportError:  # inside an FMU: fmus/lpmsm_paper_values.py, shipped under a name of that FMU's own:
+    # this module shipped as <prefix>_model finds it as <prefix>_paper_values (lpmsm_plant_paper_values in
+    # LpmsmPlant; the two-mass plant ships this module as lpmsm_two_mass_rigid_model, see fmus/build.py)
+    import importlib
+
+    paper = importlib.import_module(__name__.removesuffix("_model") + "_paper_values")
 
 __all__ = [
     "PlantParameterError",
@@ -68,6 +72,7 @@ __all__ = [
     "advance",
     "ticks_in",
     "measured_outputs",
+    "pi_sample",
     "TICK_SNAP",
 ]
 
@@ -268,8 +273,13 @@ def ticks_in(step_size: float, f_ci: int) -> float:
     return float(r) if abs(n - r) < TICK_SNAP else n
 
 
-def _pi_sample(s: PlantState, d: Discretization, ic: float) -> None:
-    """Tustin PI sample at a tick: set the held voltage ``u`` and update ``w`` (clamping anti-windup)."""
+def pi_sample(s: PlantState, d: Discretization, ic: float) -> None:
+    """Tustin PI sample at a tick: set the held voltage ``u`` and update ``w`` (clamping anti-windup).
+
+    Duck-typed: ``s`` needs ``i``, ``w``, ``u`` and ``d`` needs ``kp_tustin``, ``ki_T``,
+    ``params.u_max``, so the two-mass plant (``lpmsm_two_mass_model``) runs the same
+    current loop on its own state.
+    """
     e = ic - s.i
     u = s.w + d.kp_tustin * e
     umax = d.params.u_max
@@ -409,7 +419,7 @@ def advance(s: PlantState, d: Discretization, iq_ref: float, f_load: float, tick
                 remaining -= whole
                 continue
             if not p.ideal_current_loop:
-                _pi_sample(s, d, ic)
+                pi_sample(s, d, ic)
         seg = min(1.0 - s.frac, remaining)
         _propagate(s, d, seg, ic, f_load)
         s.frac += seg

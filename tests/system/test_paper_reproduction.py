@@ -100,3 +100,16 @@ def test_experimental_conditions(report):
     for cid in ("fig4b", "fig10b", "fig10c"):
         assert abs(metric(report, cid, "final_position")) <= 1e-6
     assert all(c["holds"] for c in report[1]["comparisons"].values())
+
+
+def test_the_proposed_scheme_on_a_plant_with_a_resonance(report):
+    """The report's two-mass section: Fig. 7d on the rigid and the two-mass plant (one extra run)."""
+    from lpmsm.paper.cases import RESONANCE
+
+    out, data = report
+    assert RESONANCE.title in (out / "report.md").read_text()
+    assert (out / f"{RESONANCE.id}.png").stat().st_size > 10_000
+    r = data["resonance"]
+    assert r["tracking_error_2norm"]["rigid"] == data["fig7d"]["metrics"]["tracking_error_2norm"]["value"]
+    assert r["tracking_error_2norm"]["rigid"] < r["tracking_error_2norm"]["two_mass"] < 0.0314e-3
+    assert r["peak_current_command"]["two_mass"] < r["peak_current_command"]["rigid"]

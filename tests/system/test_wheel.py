@@ -60,7 +60,7 @@ def test_report_from_an_empty_directory(installed, tmp_path):
     bin_dir, site, env = installed
     work = _empty_dir(tmp_path, "work")
     proc = _run([bin_dir / "lpmsm", "report"], cwd=work, env=env)
-    assert "report written to report/report.md (26 cases" in proc.stdout
+    assert "report written to report/report.md (27 cases" in proc.stdout
     assert [p.name for p in work.iterdir()] == ["report"]
     assert (work / "report" / "report.md").read_text().startswith("# lpmsm-cosim against Su & Liaw (2006)")
     cache = Path(env["HOME"]) / ".cache" / "lpmsm-cosim" / "fmus"
@@ -69,7 +69,7 @@ def test_report_from_an_empty_directory(installed, tmp_path):
     assert not list(site.rglob("*.fmu"))
 
     # a shipped scenario by name, from another empty directory: the same results as in the report
-    # (whose 26 cases are the other shipped scenarios, run from site-packages)
+    # (whose 27 cases are the other shipped scenarios, run from site-packages)
     other = _empty_dir(tmp_path, "other")
     _run([bin_dir / "lpmsm", "run", "fig7d-proposed", "--out", "r", "--quiet"], cwd=other, env=env)
     for name in ("metrics.json", "signals.csv"):
@@ -83,14 +83,14 @@ def test_commands_from_an_empty_directory(installed, tmp_path):
     bin_dir, _, env = installed
     work = _empty_dir(tmp_path, "work")
     listed = _run([bin_dir / "lpmsm", "scenarios"], cwd=work, env=env).stdout.splitlines()
-    assert len(listed) == 28 and any(line.startswith("fig7d-proposed ") for line in listed)
+    assert len(listed) == 29 and any(line.startswith("fig7d-proposed ") for line in listed)
     checked = _run([bin_dir / "lpmsm", "check", "fig3a-deadtime-2ms"], cwd=work, env=env).stdout
     assert "fig3a-deadtime-2ms.yaml: ok (fig3a-deadtime-2ms)" in checked
     design = json.loads(_run([bin_dir / "lpmsm", "design", "--json"], cwd=work, env=env).stdout)
     assert design["Kvp"] == pytest.approx(2.40724, abs=1e-5)
     built = _run([bin_dir / "lpmsm", "build", "--out", "fmus"], cwd=work, env=env).stdout
     assert sorted(p.name for p in (work / "fmus").glob("*.fmu")) == ["DisturbanceObserver.fmu", "LpmsmPlant.fmu",
-                                                                   "TwoDofController.fmu"]
+                                                                   "LpmsmTwoMassPlant.fmu", "TwoDofController.fmu"]
     assert "fmus/LpmsmPlant.fmu" in built
     env_dir = dict(env, LPMSM_FMU_DIR=str(tmp_path / "via-env"))
     _run([bin_dir / "lpmsm", "run", "fig3a-nominal-step", "--out", "r", "--quiet"], cwd=work, env=env_dir)
