@@ -33,7 +33,7 @@ def execute(args: argparse.Namespace) -> int:
                         progress=lambda line: print(line, file=sys.stderr, flush=True),
                         studies=args.studies, workers=args.workers)
     failed = [c["statement"] for c in data["comparisons"].values() if not c["holds"]]
-    cases = len(data) - 1 - ("studies" in data)
+    cases = sum(1 for entry in data.values() if isinstance(entry, dict) and "scenario" in entry)
     print(f"report written to {args.out}/report.md ({cases} cases, {time.perf_counter() - t0:.1f} s)")
     for statement in failed:
         print(f"does not hold: {statement}")
