@@ -65,7 +65,7 @@ def test_report_from_an_empty_directory(installed, tmp_path):
     assert (work / "report" / "report.md").read_text().startswith("# lpmsm-cosim against Su & Liaw (2006)")
     cache = Path(env["HOME"]) / ".cache" / "lpmsm-cosim" / "fmus"
     assert sorted(p.name for p in cache.glob("*.fmu")) == ["DisturbanceObserver.fmu", "LpmsmPlant.fmu",
-                                                          "TwoDofController.fmu"]
+                                                          "LpmsmTwoMassPlant.fmu", "TwoDofController.fmu"]
     assert not list(site.rglob("*.fmu"))
 
     # a shipped scenario by name, from another empty directory: the same results as in the report
