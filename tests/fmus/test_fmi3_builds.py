@@ -2,7 +2,7 @@
 and every paper case run on them bit-identical to the same case on the FMI 2.0 FMUs; their binary is
 pythonfmu3's with the use after free at exit corrected (lpmsm.fmus.pythonfmu_patch).
 
-The 26 cases of :data:`lpmsm.paper.cases.CASES` run in one :class:`~lpmsm.orchestrator.runner.Session`:
+The 26 cases of :data:`lpmsm.paper.cases.CASES` on the paper's plant run in one :class:`~lpmsm.orchestrator.runner.Session`:
 first all on the FMI 2.0 FMUs (the reference), then all on the FMI 3.0 FMUs, through a two-line variant
 scenario that includes the case and sets ``fmus.<instance>.fmu``.  The first FMI 3.0 case runs on fresh
 instances, every later one on instances reset with ``fmi3Reset``; the first case is run once more at the
@@ -25,7 +25,8 @@ from lpmsm.fmus import build as fmu_build
 from lpmsm.fmus import pythonfmu_patch as patch
 from lpmsm.orchestrator.fmu_unit import describe
 from lpmsm.orchestrator.runner import Session
-from lpmsm.paper.cases import CASES
+from lpmsm.orchestrator.scenario_parse import load_scenario
+from lpmsm.paper.cases import CASES as ALL_CASES
 from lpmsm.paper.plugin import SCENARIO_DIR
 
 from fmu_variants import needs_valgrind
@@ -129,6 +130,10 @@ def test_fmi3_builds_ship_modules_of_their_own(fmi2_fmus, fmi3_fmus):
     assert tops["LpmsmPlant3"] == {"lpmsm_plant3_fmu", "lpmsm_plant3"}
     every = [m for names in tops.values() for m in names]
     assert len(every) == len(set(every))
+
+
+#: The paper's cases on the paper's plant (not the example two-mass plant, which has no FMI 3.0 twin).
+CASES = tuple(c for c in ALL_CASES if load_scenario(SCENARIO_DIR / c.scenario).fmu("plant").source == "plant")
 
 
 @pytest.fixture(scope="module")
