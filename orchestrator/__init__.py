@@ -25,6 +25,8 @@ _API = {
     "CosimError": "errors", "ScenarioError": "errors", "FmuError": "errors", "TimingError": "errors",
     "Interrupted": "errors",
     "export_ssp": "ssp_export", "load_ssp": "ssp_import",
+    "run_sweep": "sweep_run", "check_sweep": "sweep_run", "dask_client": "sweep_run", "load_sweep": "sweep_spec",
+    "sweep_names": "plugins", "find_sweep": "plugins", "Evaluation": "runner", "RunTimeout": "errors",
 }
 
 __all__ = sorted(_API)
