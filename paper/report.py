@@ -12,7 +12,9 @@ Each case of :data:`lpmsm.paper.cases.CASES` is run with
   a table (``resonance`` in ``report.json``) and ``fig7d-two-mass.png``;
 * the studies of :mod:`lpmsm.paper.studies` (Fig. 6 by simulation, the Monte Carlo of the
   schemes, the w trade-off): a section of ``report.md``, ``studies`` in ``report.json``,
-  ``fig6.png``, ``robustness.png``, ``w-tradeoff.png`` and ``studies/NAME/`` per sweep.
+  ``fig6.png``, ``robustness.png``, ``w-tradeoff.png`` and ``studies/NAME/`` per sweep;
+* the rate study (issue 13: the controller and observer at 1 to 20 kHz, the plant's current loop PI or
+  ideal), ``rates`` under ``studies`` in ``report.json`` and ``rates.png``.
 """
 from __future__ import annotations
 
@@ -247,4 +249,9 @@ def build_report(out: Path | str = "report", *, fmu_dir: Path | str | None = Non
     from lpmsm.paper import studies as study
 
     frames = study.run_studies(out, mode=studies, workers=workers, fmu_dir=target, progress=progress)
-    return write_report(out, results, plots=plots, studies=study.write_studies(out, frames, mode=studies, plots=plots))
+    rate_frames = study.run_rate_study(out, mode=studies, workers=workers, fmu_dir=target, progress=progress)
+    lines, data = study.write_studies(out, frames, mode=studies, plots=plots)
+    rate_lines, rate_data = study.write_rate_study(out, rate_frames, mode=studies, plots=plots)
+    if rate_data:
+        lines, data = [*lines, *rate_lines], {**data, "rates": rate_data}
+    return write_report(out, results, plots=plots, studies=(lines, data))

@@ -26,10 +26,12 @@ import yaml
 
 from lpmsm.orchestrator.plugins import find_sweep
 from lpmsm.paper import study_fig6 as fig6
+from lpmsm.paper import study_rates as rates
 from lpmsm.paper import study_robustness as robustness
 from lpmsm.paper import study_tradeoff as tradeoff
 
-__all__ = ["STUDIES", "MODES", "REDUCED", "FIG6_CURVE_MASSES", "reduced_sweep", "run_studies", "write_studies"]
+__all__ = ["STUDIES", "MODES", "REDUCED", "FIG6_CURVE_MASSES", "RATE_REDUCED_SWEEPS", "reduced_sweep", "run_studies",
+           "write_studies", "reduced_rate_sweep", "run_rate_study", "write_rate_study"]
 
 #: The studies' sweeps, in the report's order.
 STUDIES = (fig6.SWEEP, robustness.SWEEP, tradeoff.SWEEP)
@@ -59,12 +61,17 @@ def reduced_sweep(name: str, out_dir: Path) -> Path:
     for item, key in zip(data["vary"], keys):
         if key in changes:
             item[key] = {**item[key], **changes[key]} if key == "sample" else changes[key]
+    return _write_reduced(name, data, out_dir, "the reduced grid of lpmsm.paper.studies.REDUCED")
+
+
+def _write_reduced(name: str, data: dict, out_dir: Path, what: str) -> Path:
+    """Write the reduced mapping ``data`` of sweep ``name`` to ``out_dir/NAME.reduced.yaml`` (``what``: from what)."""
     data["name"] = f"{name}-reduced"
     data["description"] = f"{data.get('description', name)} (the report's reduced grid)"
     out_dir.mkdir(parents=True, exist_ok=True)
     path = out_dir / f"{name}.reduced.yaml"
-    path.write_text(f"# Written by lpmsm report from the shipped sweep {name} with the reduced grid of "
-                    "lpmsm.paper.studies.REDUCED.\n" + yaml.safe_dump(data, sort_keys=False), encoding="utf-8")
+    path.write_text(f"# Written by lpmsm report from the shipped sweep {name} with {what}.\n"
+                    + yaml.safe_dump(data, sort_keys=False), encoding="utf-8")
     return path
 
 
@@ -75,6 +82,13 @@ def run_studies(out: Path, *, mode: str = "reduced", workers: int | None = 2, cl
     ``mode``: ``reduced`` (:data:`REDUCED`), ``full`` (the shipped sweeps) or ``none`` (nothing);
     ``workers``, ``client`` and ``fmu_dir`` as :func:`lpmsm.orchestrator.sweep_run.run_sweep` takes them.
     """
+    return _run(out, STUDIES, reduced_sweep, mode=mode, workers=workers, client=client, fmu_dir=fmu_dir,
+                progress=progress)
+
+
+def _run(out: Path, names, reduce: Callable[[str, Path], Path], *, mode: str, workers, client, fmu_dir,
+         progress: Callable[[str], None]) -> dict[str, pd.DataFrame]:
+    """Run the sweeps ``names`` (``reduce(name, dir)`` writes a reduced one) on one cluster; see :func:`run_studies`."""
     if mode not in MODES:
         raise ValueError(f"studies mode {mode!r}: expected one of {', '.join(MODES)}")
     if mode == "none":
@@ -84,9 +98,9 @@ def run_studies(out: Path, *, mode: str = "reduced", workers: int | None = 2, cl
     root = Path(out) / "studies"
     frames = {}
     shared = dask_client(workers, client=client) if workers != 0 or client is not None else contextlib.nullcontext()
-    with shared as dc:  # one cluster for the three studies
-        for name in STUDIES:
-            sweep = reduced_sweep(name, root) if mode == "reduced" else find_sweep(name)
+    with shared as dc:  # one cluster for all the sweeps of one call
+        for name in names:
+            sweep = reduce(name, root) if mode == "reduced" else find_sweep(name)
             t0 = time.perf_counter()
             frames[name] = df = run_sweep(sweep, root / name, workers=workers, client=dc, fmu_dir=fmu_dir)
             counts = ", ".join(f"{n} {status}" for status, n in df["status"].value_counts().items())
@@ -180,3 +194,54 @@ def write_studies(out: Path, frames: dict[str, pd.DataFrame], *, mode: str = "re
         data[name] = {"cases": len(df), "status": {str(k): int(v) for k, v in df["status"].value_counts().items()},
                       **numbers}
     return lines, data
+
+
+#: The rate study (issue 13, section 1: :mod:`lpmsm.paper.study_rates`), run by the report after the three
+#: studies above: its reduced grid keeps the rates :data:`lpmsm.paper.study_rates.REDUCED_RATES` (1, 5 and
+#: 20 kHz) and leaves out Fig. 8, which publishes no value (``--studies full``: every sweep, every rate).
+RATE_REDUCED_SWEEPS = ("rate-fig3a", "rate-fig3b", "rate-fig7", "rate-fig11")
+
+
+def reduced_rate_sweep(name: str, out_dir: Path) -> Path:
+    """Write rate sweep ``name`` with its rates cut to the reduced ones to ``out_dir/NAME.reduced.yaml``."""
+    data = rates.reduce_rates(yaml.safe_load(find_sweep(name).read_text(encoding="utf-8")))
+    return _write_reduced(name, data, out_dir, "the rates of lpmsm.paper.study_rates.REDUCED_RATES")
+
+
+def run_rate_study(out: Path, *, mode: str = "reduced", workers: int | None = 2, client=None,
+                   fmu_dir: Path | str | None = None, progress: Callable[[str], None] = print) -> dict[str, pd.DataFrame]:
+    """Run the rate sweeps into ``out/studies/NAME`` (``mode`` and the rest as :func:`run_studies`; reduced:
+    :data:`RATE_REDUCED_SWEEPS` at the reduced rates)."""
+    names = RATE_REDUCED_SWEEPS if mode == "reduced" else rates.SWEEPS
+    return _run(out, names, reduced_rate_sweep, mode=mode, workers=workers, client=client, fmu_dir=fmu_dir,
+                progress=progress)
+
+
+def write_rate_study(out: Path, frames: dict[str, pd.DataFrame], *, mode: str = "reduced",
+                     plots: bool = True) -> tuple[list[str], dict]:
+    """``rates.png`` into ``out`` and the rate study's section (markdown lines, JSON data) for ``frames``."""
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    if not frames:
+        return [], {}
+    t = rates.tidy(frames)
+    q = rates.quantity_table(t)
+    v = rates.figure_verdicts(q)
+    if plots:
+        rates.plot_rates(t, q, out / "rates.png")
+    how = ("the reduced grid (1, 5 and 20 kHz; Figs. 3a, 3b, 7, 11; studies/NAME.reduced.yaml)" if mode == "reduced"
+           else "the shipped sweeps in full")
+    lines = _section(f"At what rate were the paper's simulations made? ({sum(len(f) for f in frames.values())} cases)",
+                     "rates",
+                     f"Issue 13, section 1, run on {how}; in full: `lpmsm sweep rate-fig3a` (and rate-fig3b, "
+                     "rate-fig7, rate-fig8, rate-fig11). The controller and the observer are sampled at the rate "
+                     "shown (`scenarios/parts/rate-*.yaml`), the plant keeps its 30 kHz PI current loop ('PI 30 "
+                     "kHz') or follows the command at once ('ideal', `scenarios/parts/ideal-current-loop.yaml`: "
+                     "what a continuous-time simulation of the block diagram amounts to). Two readings are kept: "
+                     "the **digital** drive of Sec. II (PI 30 kHz @ 1 kHz, the report's cases above) and the "
+                     "**near-continuous** simulation (ideal @ the highest rate). Bold: the reading closest to "
+                     "the paper. docs/studies.md discusses the result.",
+                     rates.table_lines(q), "Per figure (its simulated published values, else every published "
+                     "value that is not 0):", "", *rates.verdict_lines(v), "")
+    return lines, {"mode": mode, "cases": {k: len(f) for k, f in frames.items()},
+                   "table": _records(q), "verdicts": _records(v)}

@@ -1,0 +1,19 @@
+# Issue 13, section 1: at what rate were the paper's simulations made?  Fig. 3b (nominal mass, 1 N load step) with the
+# controller and observer sampled at 1, 2, 5, 10 and 20 kHz, and the plant's current loop either its
+# 30 kHz PI loop or ideal (what a continuous-time simulation of the block diagram amounts to).
+# 10 cases; the report runs it through lpmsm.paper.studies (reduced grid), `lpmsm sweep rate-fig3b` in full.
+name: rate-fig3b
+description: "rate convergence: Fig. 3b (nominal mass, 1 N load step) x 1..20 kHz x current loop (30 kHz PI, ideal)"
+base: fig3b-load-step
+vary:
+  - zip:                          # the controller and observer rate: 1, 2, 5, 10, 20 kHz (parts/rate-*.yaml)
+      controller.Ts: [0.001, 0.0005, 0.0002, 0.0001, 0.00005]
+      observer.Ts: [0.001, 0.0005, 0.0002, 0.0001, 0.00005]
+      fmus/controller/step: [1/1000, 1/2000, 1/5000, 1/10000, 1/20000]
+      fmus/observer/step: [1/1000, 1/2000, 1/5000, 1/10000, 1/20000]
+      fmus/plant/step: [1/1000, 1/2000, 1/5000, 1/10000, 1/20000]
+      record/interval: [1/1000, 1/2000, 1/5000, 1/10000, 1/20000]
+  - plant.ideal_current_loop: [false, true]   # the plant's 30 kHz PI current loop, or I_q = I_q* at once
+metrics: [max_dip, restore_time, peak_velocity, peak_current_command, final_current_command]
+signals: false
+timeout: 120 s
