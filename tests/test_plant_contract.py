@@ -70,7 +70,8 @@ def test_the_table_lists_exactly_what_the_shipped_files_use():
     rows, (used, _) = _table(), _uses()
     required = {v for v, where in used.items() if {p.stem for p in SCENARIOS} <= where}
     assert {v for v, r in rows.items() if r["need"] == "required"} == required == {"iq_ref", "f_load", "x", "v", "iq"}
-    assert {v for v, r in rows.items() if r["need"] == "optional"} == set(used) - required == {"M", "quantize", "D", "Kt"}
+    assert {v for v, r in rows.items() if r["need"] == "optional"} == set(used) - required == \
+        {"M", "quantize", "D", "Kt", "ideal_current_loop"}
 
 
 def test_every_metric_on_a_plant_signal_is_named_in_its_row():
