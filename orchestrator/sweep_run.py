@@ -29,9 +29,9 @@ from lpmsm.orchestrator.errors import CosimError, Interrupted, ScenarioError
 from lpmsm.orchestrator.interrupts import deferred_signals
 from lpmsm.orchestrator.runner import Session
 from lpmsm.orchestrator.scenario import CsvSignal
-from lpmsm.orchestrator.sweep_spec import Sweep, case_data, case_prefix, case_scenario, load_sweep
+from lpmsm.orchestrator.sweep_spec import Sweep, case_prefix, case_scenario, load_sweep
 from lpmsm.orchestrator.sweep_table import DONE_STATUSES, RESULTS_CSV, ResultsTable, read_rows
-from lpmsm.orchestrator.sweep_worker import (CaseTask, Job, SweepFiles, add_job, close_session, current_case,
+from lpmsm.orchestrator.sweep_worker import (CaseTask, Job, SweepFiles, case_row, close_session, current_case,
                                              run_batch, run_case, sha256_file)
 
 __all__ = ["SweepPlan", "check_sweep", "dask_client", "run_sweep"]
@@ -55,8 +55,7 @@ class SweepPlan:
     job: Job
 
 
-def check_sweep(sweep: Sweep | Path | str, *, fmu_dir: Path | str | None = None,
-                session: Session | None = None) -> SweepPlan:
+def check_sweep(sweep: Sweep | Path | str, *, fmu_dir: Path | str | None = None) -> SweepPlan:
     """Load ``sweep`` (a file or a plug-in's sweep name) and check every case it expands to, like a scenario.
 
     Built-in FMUs are built into ``fmu_dir`` here, once, before anything runs.
@@ -68,14 +67,13 @@ def check_sweep(sweep: Sweep | Path | str, *, fmu_dir: Path | str | None = None,
     """
     if not isinstance(sweep, Sweep):
         sweep = load_sweep(sweep)
-    own = session is None
-    session = session or Session(fmu_dir=fmu_dir)
     problems: dict[str, list[int]] = {}  # a problem (after its case prefix) -> the cases that have it
     tasks = []
     files: dict[str, tuple[str, Path]] = {}
     units: dict[str, str] = {}
     labels = None
-    try:
+    csv_sha: dict[Path, str] = {}  # a CSV input file's SHA-256, read once however many cases use it
+    with Session(fmu_dir=fmu_dir) as session:
         for case in sweep.cases:
             prefix = case_prefix(sweep, case)
             try:
@@ -106,13 +104,11 @@ def check_sweep(sweep: Sweep | Path | str, *, fmu_dir: Path | str | None = None,
                 shipped.append((("fmus", spec.name, "fmu"), info.sha256))
             for inp in scn.inputs:
                 if isinstance(inp.signal, CsvSignal):
-                    sha = sha256_file(inp.signal.path)
+                    path = inp.signal.path
+                    sha = csv_sha[path] = csv_sha.get(path) or sha256_file(path)
                     files.setdefault(sha, (inp.signal.path.name, inp.signal.path))
                     shipped.append((("inputs", str(inp.target), "file"), sha))
-            tasks.append(CaseTask(case=case, hash=case_hash(sweep, case, shipped, labels), files=tuple(shipped)))
-    finally:
-        if own:
-            session.close()
+            tasks.append(CaseTask(case=case, hash=case_hash(scn.resolved, shipped, labels), files=tuple(shipped)))
     if problems:
         lines = [_problem_line(sweep, text, cases) for text, cases in problems.items()]
         shown = lines[:MAX_PROBLEMS]
@@ -136,10 +132,11 @@ def _problem_line(sweep: Sweep, text: str, cases: list[int]) -> str:
     return f"{sweep.source}: {which}: {text}"
 
 
-def case_hash(sweep: Sweep, case, files, metrics) -> str:
-    """SHA-256 of what decides a case's results: its resolved scenario mapping, the SHA-256 of each file it
-    uses (FMUs, CSV inputs) and the metrics tabulated."""
-    text = json.dumps({"scenario": case_data(sweep, case), "files": sorted(map(list, files)),
+def case_hash(resolved: dict, files, metrics) -> str:
+    """SHA-256 of what decides a case's results: its resolved scenario mapping (``Scenario.resolved``, the
+    base with the case's settings), the SHA-256 of each file it uses (FMUs, CSV inputs) and the metrics
+    tabulated."""
+    text = json.dumps({"scenario": resolved, "files": sorted(map(list, files)),
                        "metrics": list(metrics)}, sort_keys=True, default=str)
     return hashlib.sha256(text.encode()).hexdigest()
 
@@ -206,9 +203,8 @@ def run_sweep(sweep: Sweep | Path | str, out_dir: Path | str | None = None, *, w
                 raise Interrupted(pending[0], 0.0, during="the sweep")
     finally:
         table.close()
-        meter.close()
     df = table.frame()
-    df.attrs.update(summary=meter.summary(), name=sweep.name, out=str(out))
+    df.attrs.update(summary=meter.info(), name=sweep.name, out=str(out))
     return df
 
 
@@ -219,16 +215,18 @@ def _table_row(plan: SweepPlan, raw: dict, attempts: int) -> dict:
     task = plan.tasks[raw["case"]]  # one task per case, in case order
     row = {"case": raw["case"], "case_hash": raw["case_hash"], **task.case.values}
     row.update({m: raw["metrics"].get(m) for m in plan.job.metrics})
-    status = raw["status"]
-    if status == "ok" and _unstable(plan.sweep, row):
-        status = "unstable"
-    row.update(status=status, error=raw["error"], wall_time_s=raw["wall_time_s"], worker=raw["worker"],
+    row.update(status=_status(plan.sweep, raw["status"], row), error=raw["error"], wall_time_s=raw["wall_time_s"], worker=raw["worker"],
                attempts=attempts)
     return row
 
 
-def _unstable(sweep: Sweep, row: dict) -> bool:
-    return any(c.holds(float(row[c.metric])) for c in sweep.unstable if row.get(c.metric) is not None)
+def _status(sweep: Sweep, status: str, row: dict) -> str:
+    """A finished case's status in the table: ``ok`` and ``unstable`` by the sweep's conditions on the row's
+    metrics (so a kept row is judged again by today's conditions), any other status as it is."""
+    if status not in ("ok", "unstable"):
+        return status
+    unstable = any(c.holds(float(row[c.metric])) for c in sweep.unstable if row.get(c.metric) is not None)
+    return "unstable" if unstable else "ok"
 
 
 def _kept_rows(out: Path, plan: SweepPlan) -> list[dict]:
@@ -246,8 +244,7 @@ def _kept_rows(out: Path, plan: SweepPlan) -> list[dict]:
         if any(m not in row for m in plan.job.metrics):
             continue
         new = {**row, "case": task.case.index, **task.case.values}
-        if new["status"] in ("ok", "unstable"):
-            new["status"] = "unstable" if _unstable(plan.sweep, new) else "ok"
+        new["status"] = _status(plan.sweep, new["status"], new)
         kept[task.case.index] = new
     return [kept[k] for k in sorted(kept)]
 
@@ -270,7 +267,6 @@ def _write_case_signals(out: Path, plan: SweepPlan, row: dict, npy: bytes) -> No
 def _run_here(plan: SweepPlan, todo: list[CaseTask], finished, pending: list[int]) -> None:
     """Every case in this process, one after another, on one session (no Dask)."""
     paths = {sha: path for sha, (_, path) in plan.files.items()}
-    add_job(plan.job, paths)
     try:
         for task in todo:
             if pending:
@@ -349,11 +345,10 @@ def _run_on_dask(plan: SweepPlan, todo: list[CaseTask], finished, pending: list[
                     for index, where, running in watch.overdue():
                         stuck.add(index)
                         task = plan.tasks[index]
-                        finished({"case": index, "case_hash": task.hash, "status": "timeout", "metrics": {},
-                                  "error": f"timed out: still running after {running:.1f} s of wall time (limit "
-                                           f"{plan.sweep.timeout_s:g} s), inside one FMU call; its worker was "
-                                           "restarted", "wall_time_s": running, "worker": where, "signals": None},
-                                 attempts[index])
+                        finished(case_row(task, where, status="timeout", wall_time_s=running,
+                                          error=f"timed out: still running after {running:.1f} s of wall time "
+                                                f"(limit {plan.sweep.timeout_s:g} s), inside one FMU call; its "
+                                                "worker was restarted"), attempts[index])
                 try:
                     done, _ = wait(list(live), timeout=0.5, return_when="FIRST_COMPLETED")
                 except TimeoutError:  # nothing finished within the timeout: look at the signals again
@@ -362,18 +357,21 @@ def _run_on_dask(plan: SweepPlan, todo: list[CaseTask], finished, pending: list[
                     batch = live.pop(fut)
                     try:
                         rows = fut.result()
-                    except KilledWorker as exc:
+                    except KilledWorker:
                         for t in batch:  # again one by one, each within its own retry budget
                             if t.case.index in stuck:
                                 continue
                             if attempts[t.case.index] <= plan.sweep.retries:
                                 submit([t])
                             else:
-                                finished(_died(t, attempts[t.case.index], exc), attempts[t.case.index])
+                                died = f"worker process died {attempts[t.case.index]} time(s) running this case"
+                                finished(case_row(t, None, status="failed", error=died), attempts[t.case.index])
                         continue
                     except Exception as exc:  # the task itself failed (e.g. unpickling on the worker)
+                        first = str(exc).strip().splitlines()[0] if str(exc).strip() else ""
                         for t in batch:
-                            finished(_died(t, attempts[t.case.index], exc, lost=False), attempts[t.case.index])
+                            finished(case_row(t, None, status="failed", error=f"{type(exc).__name__}: {first}"),
+                                     attempts[t.case.index])
                         continue
                     for row in rows:
                         if row["case"] not in stuck:
@@ -407,13 +405,6 @@ class Watchdog:
         if late:
             self.client.restart_workers([where for _, where, _ in late], raise_for_error=False)
         return late
-
-
-def _died(task: CaseTask, attempts: int, exc: BaseException, lost: bool = True) -> dict:
-    what = (f"worker process died {attempts} time(s) running this case" if lost
-            else f"{type(exc).__name__}: {str(exc).strip().splitlines()[0] if str(exc).strip() else ''}")
-    return {"case": task.case.index, "case_hash": task.hash, "status": "failed", "metrics": {}, "error": what,
-            "wall_time_s": None, "worker": None, "signals": None}
 
 
 # --------------------------------------------------------------------------- progress
@@ -458,8 +449,3 @@ class _Meter:
         return (f"cases {info['done']}/{info['total']}: {info['failed']} failed, {info['remaining']} to go, "
                 f"{info['rate']:.1f} cases/s, about {eta} left   ")
 
-    def summary(self) -> dict:
-        return self.info()
-
-    def close(self) -> None:
-        pass

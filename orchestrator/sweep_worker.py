@@ -23,7 +23,7 @@ from lpmsm.orchestrator.errors import CosimError, RunTimeout
 from lpmsm.orchestrator.runner import Session
 from lpmsm.orchestrator.sweep_spec import Case, Sweep, case_scenario
 
-__all__ = ["CaseTask", "Job", "SweepFiles", "current_case", "run_batch", "run_case"]
+__all__ = ["CaseTask", "Job", "SweepFiles", "case_row", "current_case", "one_line", "run_batch", "run_case"]
 
 #: Statuses a worker gives a case (the sweep adds ``unstable`` from its conditions on the metrics).
 WORKER_STATUSES = ("ok", "terminated", "failed", "timeout")
@@ -113,7 +113,7 @@ class SweepFiles(_WorkerPlugin):
 _JOBS: dict[str, tuple[Job, dict[str, Path]]] = {}
 #: This process's session (its FMU instances are reused by every case that runs here).
 _SESSION: list[Session] = []
-#: The case running in this process now: (case index, wall-clock start) or empty.
+#: The case running in this process now: ``case`` (its index) and ``started`` (``time.perf_counter()``), or empty.
 _CURRENT: dict[str, object] = {}
 
 
@@ -121,11 +121,6 @@ def current_case() -> dict:
     """What this process is running now: ``{"case": index, "running_s": seconds since it started}``, or ``{}``."""
     now = dict(_CURRENT)
     return {"case": now["case"], "running_s": time.perf_counter() - now["started"]} if now else {}
-
-
-def add_job(job: Job, paths: dict[str, Path]) -> None:
-    """Install ``job`` in this process (the in-process sweep, where files are already local)."""
-    _JOBS[job.key] = (job, paths)
 
 
 def session() -> Session:
@@ -140,17 +135,20 @@ def close_session() -> None:
         _SESSION.pop().close()
 
 
-def run_batch(job_key: str, tasks: list[CaseTask], where: str | None = None) -> list[dict]:
-    """Run ``tasks`` of job ``job_key`` one after another here; one row (dict) per case.
+def run_batch(job_key: str, tasks: list[CaseTask]) -> list[dict]:
+    """Run ``tasks`` of job ``job_key`` one after another on this Dask worker; one row (dict) per case."""
+    from distributed import get_worker
 
-    ``where`` names the worker in the rows (default: the Dask worker's address).
-    """
     job, paths = _JOBS[job_key]
-    if where is None:
-        from distributed import get_worker
-
-        where = get_worker().address
+    where = get_worker().address
     return [run_case(job, paths, task, where) for task in tasks]
+
+
+def case_row(task: CaseTask, where: str | None, *, status: str = "ok", error: str | None = None,
+             wall_time_s: float | None = None) -> dict:
+    """A case's row as the workers return it (:func:`run_case`), no metrics or signals yet."""
+    return {"case": task.case.index, "case_hash": task.hash, "status": status, "metrics": {}, "error": error,
+            "wall_time_s": wall_time_s, "worker": where, "signals": None}
 
 
 def run_case(job: Job, paths: dict[str, Path], task: CaseTask, where: str, interrupt=()) -> dict:
@@ -162,8 +160,7 @@ def run_case(job: Job, paths: dict[str, Path], task: CaseTask, where: str, inter
     """
     t0 = time.perf_counter()
     _CURRENT.update(case=task.case.index, started=t0)
-    row = {"case": task.case.index, "case_hash": task.hash, "status": "ok", "metrics": {}, "error": None,
-           "worker": where, "signals": None}
+    row = case_row(task, where)
     try:
         local = tuple((key, str(paths[sha])) for key, sha in task.files)
         case = dataclasses.replace(task.case, settings=task.case.settings + local)
@@ -177,18 +174,20 @@ def run_case(job: Job, paths: dict[str, Path], task: CaseTask, where: str, inter
     except RunTimeout as exc:
         row.update(status="timeout", error=str(exc))
     except CosimError as exc:
-        row.update(status="failed", error=_one_line(exc))
+        row.update(status="failed", error=one_line(exc))
     except Exception as exc:  # a defect outside the FMI calls: the sweep goes on and says what it was
-        row.update(status="failed", error=f"{type(exc).__name__}: {_one_line(exc)}")
+        row.update(status="failed", error=one_line(exc, typed=True))
     finally:
         _CURRENT.clear()
     row["wall_time_s"] = time.perf_counter() - t0
     return row
 
 
-def _one_line(exc: BaseException) -> str:
+def one_line(exc: BaseException, *, typed: bool = False) -> str:
+    """``exc``'s message on one line (its lines joined by '; '), led by its type when ``typed``."""
     lines = str(exc).strip().splitlines()
-    return "; ".join(line.strip() for line in lines) if lines else type(exc).__name__
+    text = "; ".join(line.strip() for line in lines) if lines else type(exc).__name__
+    return f"{type(exc).__name__}: {text}" if typed else text
 
 
 def _npy_bytes(result) -> bytes:
