@@ -19,6 +19,7 @@ the table and the progress share the core with the cases (so it can come out neg
 """
 from __future__ import annotations
 
+import contextlib
 import logging
 import statistics
 import tempfile
@@ -52,10 +53,7 @@ def _loop_s(sweep: Path, n: int = 20, fmu_dir=None) -> tuple[float, float]:
 
 def run_sweep_bench(cases: int = 200, repeat: int = 3, *, fmu_dir=None, progress=None) -> dict:
     """Time the sweep ``repeat`` times each way (interleaved); a dict of the numbers (see the module docstring)."""
-    import dask
-    from distributed import Client, LocalCluster
-
-    from lpmsm.orchestrator.sweep_run import check_sweep, run_sweep
+    from lpmsm.orchestrator.sweep_run import check_sweep, dask_client, run_sweep
     from lpmsm.paper.bench import machine_info
 
     say = progress or (lambda line: None)
@@ -67,42 +65,33 @@ def run_sweep_bench(cases: int = 200, repeat: int = 3, *, fmu_dir=None, progress
         check_sweep(sweep, fmu_dir=fmu_dir)
         check_s = time.perf_counter() - t0
         loop_min, loop_median = _loop_s(sweep, fmu_dir=fmu_dir)
-        clusters, startup = {}, {}
-        with dask.config.set({"distributed.scheduler.worker-saturation": 1.0,
-                              "distributed.scheduler.allowed-failures": 0}):
-            try:
-                for n in (1, 2):
+        clients, startup = {}, {}
+        with contextlib.ExitStack() as stack:  # both clusters as run_sweep makes them (dask_client)
+            for n in (1, 2):
+                t0 = time.perf_counter()
+                clients[n] = stack.enter_context(dask_client(n))
+                startup[n] = time.perf_counter() - t0
+                say(f"bench --sweep: {n}-worker cluster up in {startup[n]:.2f} s; warming it up")
+                run_sweep(sweep, tmp / f"warm{n}", client=clients[n], fmu_dir=fmu_dir)
+            ways = {"in-process": {"workers": 0}, "dask-1": {"client": clients[1]}, "dask-2": {"client": clients[2]}}
+            times = {w: {"whole": [], "execution": [], "in_case": []} for w in ways}
+            reference = None
+            for r in range(repeat):
+                for way, kwargs in ways.items():
                     t0 = time.perf_counter()
-                    cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True, dashboard_address="127.0.0.1:0",
-                                           silence_logs=40)
-                    clusters[n] = (cluster, Client(cluster))
-                    startup[n] = time.perf_counter() - t0
-                    say(f"bench --sweep: {n}-worker cluster up in {startup[n]:.2f} s; warming it up")
-                    run_sweep(sweep, tmp / f"warm{n}", client=clusters[n][1], fmu_dir=fmu_dir)
-                ways = {"in-process": {"workers": 0}, "dask-1": {"client": clusters[1][1]},
-                        "dask-2": {"client": clusters[2][1]}}
-                times = {w: {"whole": [], "execution": []} for w in ways}
-                reference = None
-                for r in range(repeat):
-                    for way, kwargs in ways.items():
-                        t0 = time.perf_counter()
-                        df = run_sweep(sweep, tmp / f"{way}-{r}", fmu_dir=fmu_dir, **kwargs)
-                        whole = time.perf_counter() - t0
-                        values = df[METRIC].tolist()
-                        if reference is None:
-                            reference = values
-                        if values != reference or list(df["status"]) != ["ok"] * cases:
-                            raise RuntimeError(f"bench --sweep: {way} round {r + 1}: the metric differs from the "
-                                               "in-process run (or a case failed); no time is reported")
-                        times[way]["whole"].append(whole)
-                        times[way]["execution"].append(df.attrs["summary"]["wall_s"])
-                        times[way].setdefault("in_case", []).append(float(df["wall_time_s"].sum()))
-                        say(f"bench --sweep: round {r + 1}/{repeat} {way}: {cases / whole:.1f} cases/s whole, "
-                            f"{cases / df.attrs['summary']['wall_s']:.1f} executing")
-            finally:
-                for cluster, client in clusters.values():
-                    client.close()
-                    cluster.close()
+                    df = run_sweep(sweep, tmp / f"{way}-{r}", fmu_dir=fmu_dir, **kwargs)
+                    whole = time.perf_counter() - t0
+                    values = df[METRIC].tolist()
+                    if reference is None:
+                        reference = values
+                    if values != reference or list(df["status"]) != ["ok"] * cases:
+                        raise RuntimeError(f"bench --sweep: {way} round {r + 1}: the metric differs from the "
+                                           "in-process run (or a case failed); no time is reported")
+                    times[way]["whole"].append(whole)
+                    times[way]["execution"].append(df.attrs["summary"]["wall_s"])
+                    times[way]["in_case"].append(float(df["wall_time_s"].sum()))
+                    say(f"bench --sweep: round {r + 1}/{repeat} {way}: {cases / whole:.1f} cases/s whole, "
+                        f"{cases / df.attrs['summary']['wall_s']:.1f} executing")
     out = {"machine": machine_info(), "cases": cases, "repeat": repeat, "interleaved": True,
            "scenario": "fig7d-proposed (0.3 s simulated, 3 FMUs at 1 ms)", "check_s": check_s,
            "cluster_startup_s": {str(n): s for n, s in startup.items()},
