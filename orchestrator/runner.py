@@ -39,7 +39,7 @@ from lpmsm.orchestrator.scenario_parse import load_scenario
 from lpmsm.orchestrator.timebase import fmt_seconds
 from lpmsm.orchestrator.wiring import Setup, wire
 
-__all__ = ["Evaluation", "RunResult", "Session", "prepare", "record_fields", "resolve_fmu_paths", "run_scenario", "version"]
+__all__ = ["Evaluation", "RunResult", "Session", "metric_units", "prepare", "record_fields", "resolve_fmu_paths", "run_scenario", "version"]
 
 
 def version() -> str:
@@ -427,15 +427,18 @@ def _simulate(session: Session, setup: Setup, recorder, pending, progress, progr
         session._release(units)
 
 
+def metric_units(setup: Setup) -> dict[str, str]:
+    """The SI unit of each of the scenario's metrics, by label (its ``unit``, else its signal's declared one)."""
+    return {m.label: _metrics.metric_unit(m.kind, m.unit if m.unit is not None else setup.units.get(str(m.signal)))
+            for m in setup.scenario.metrics}
+
+
 def _metric_values(setup: Setup, result) -> dict:
     """``metrics.json``'s mapping: ``{label: {kind, signal, value, unit}}`` of the scenario's metrics."""
-    values = {}
-    for m in setup.scenario.metrics:
-        unit = m.unit if m.unit is not None else setup.units.get(str(m.signal))
-        values[m.label] = {"kind": m.kind, "signal": str(m.signal),
-                           "value": _metrics.compute(m, result.time, result[str(m.signal)]),
-                           "unit": _metrics.metric_unit(m.kind, unit)}
-    return values
+    units = metric_units(setup)
+    return {m.label: {"kind": m.kind, "signal": str(m.signal),
+                      "value": _metrics.compute(m, result.time, result[str(m.signal)]), "unit": units[m.label]}
+            for m in setup.scenario.metrics}
 
 
 def record_fields(setup: Setup) -> list[str | None]:

@@ -24,10 +24,9 @@ from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import Callable, Iterable, Iterator
 
-from lpmsm.orchestrator import metrics as _metrics
 from lpmsm.orchestrator.errors import CosimError, Interrupted, ScenarioError
 from lpmsm.orchestrator.interrupts import deferred_signals
-from lpmsm.orchestrator.runner import Session
+from lpmsm.orchestrator.runner import Session, metric_units
 from lpmsm.orchestrator.scenario import CsvSignal
 from lpmsm.orchestrator.sweep_spec import Sweep, case_prefix, case_scenario, load_sweep
 from lpmsm.orchestrator.sweep_table import DONE_STATUSES, RESULTS_CSV, ResultsTable, read_rows
@@ -93,10 +92,7 @@ def check_sweep(sweep: Sweep | Path | str, *, fmu_dir: Path | str | None = None)
                 continue
             if labels is None:
                 labels = wanted
-                for m in scn.metrics:
-                    if m.label in wanted:
-                        units[m.label] = _metrics.metric_unit(m.kind, m.unit if m.unit is not None
-                                                              else setup.units.get(str(m.signal)))
+                units = {label: unit for label, unit in metric_units(setup).items() if label in wanted}
             shipped = []
             for spec in scn.fmus:
                 info = setup.infos[spec.name]
