@@ -39,14 +39,9 @@ from lpmsm.orchestrator.scenario_files import load_merged, merge_tracked, parse_
 from lpmsm.orchestrator.scenario_parse import RUN_NAME, parse_scenario
 from lpmsm.orchestrator.ssp_export import ANNOTATION_NS, ANNOTATION_TYPE, FMU_TYPE, NS, OSP_TYPE, SSD_NAME
 
-__all__ = ["is_ssp", "load_ssp", "read_ssp", "extract_ssp"]
+__all__ = ["load_ssp", "read_ssp", "extract_ssp"]
 
 _PARAMETER_SET = "application/x-ssp-parameter-set"
-
-
-def is_ssp(text: str | Path) -> bool:
-    """Whether ``text`` names an SSP package (by its ``.ssp`` suffix)."""
-    return str(text).lower().endswith(".ssp")
 
 
 def _q(tag: str) -> str:

@@ -3,7 +3,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-__all__ = ["add_fmu_dir_option", "add_overlay_option", "ssp_or_path"]
+__all__ = ["add_fmu_dir_option", "add_overlay_option", "is_ssp", "ssp_or_path"]
 
 
 def add_fmu_dir_option(parser, flag: str = "--fmu-dir") -> None:
@@ -20,15 +20,21 @@ def add_overlay_option(parser) -> None:
                              "(steps, inputs, record, metrics, ...; docs/ssp.md)")
 
 
+def is_ssp(text) -> bool:
+    """Whether ``text`` names an SSP package (by its ``.ssp`` suffix)."""
+    return str(text).lower().endswith(".ssp")
+
+
 def ssp_or_path(args):
     """``args.scenario`` as given, or, for an ``.ssp`` package, its scenario (``--set`` and ``--scenario`` applied).
 
-    A ``--scenario`` overlay without an ``.ssp`` package is a usage error."""
-    from lpmsm.orchestrator.ssp_import import is_ssp, load_ssp
-
+    A ``--scenario`` overlay without an ``.ssp`` package is a usage error. The SSP reader is imported only
+    for a package, not on every ``lpmsm run`` of a YAML scenario."""
     if not is_ssp(args.scenario):
         if args.overlay is not None:
             raise SystemExit("lpmsm: error: --scenario OVERLAY applies to an SSP package (.ssp); "
                              "a YAML scenario includes its bases with 'include'")
         return args.scenario
+    from lpmsm.orchestrator.ssp_import import load_ssp
+
     return load_ssp(args.scenario, overlay=args.overlay, overrides=args.overrides, fmu_dir=args.fmu_dir)
