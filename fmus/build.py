@@ -137,6 +137,17 @@ BUILTIN: dict[str, FmuSource] = {
         shared={"lpmsm_observer_slave": HERE / "lpmsm_slave_common.py",
                 "lpmsm_observer_paper_values": HERE / "lpmsm_paper_values.py"},
     ),
+    # The observer's identifier as its own step ahead of the controller (issue 13): the observer's model
+    # module is shipped as a shared module under this FMU's own name, not copied.
+    "identifier": FmuSource(
+        model="ParameterIdentifier",
+        script=HERE / "identifier" / "lpmsm_identifier_fmu.py",
+        project_files=(),
+        documentation=HERE / "identifier" / "documentation",
+        shared={"lpmsm_identifier_slave": HERE / "lpmsm_slave_common.py",
+                "lpmsm_identifier_observer_model": HERE / "observer" / "lpmsm_observer_model.py",
+                "lpmsm_identifier_observer_paper_values": HERE / "lpmsm_paper_values.py"},
+    ),
     # A plant with a resonance (docs/fmus.md, "Replacing the plant"): the rigid plant's model is shipped
     # as a shared module, its current loop reused, not copied; it finds the paper values by its own name.
     "two_mass_plant": FmuSource(
@@ -152,12 +163,14 @@ BUILTIN: dict[str, FmuSource] = {
 
 #: The FMI 3.0 builds of the three (``lpmsm build --fmi 3``; scenarios: ``fmu: plant3`` ...), built with
 #: pythonfmu3 from the same sources: the FMI 2.0 script and the model, shipped in a package of their own.
-for _name in ("plant", "controller", "observer"):
+#: The identifier's package also holds the observer's model, which its FMI 2.0 build ships as a shared module.
+_FMI3_EXTRA = {"identifier": (HERE / "observer" / "lpmsm_observer_model.py",)}
+for _name in ("plant", "controller", "observer", "identifier"):
     _src = BUILTIN[_name]
     _dir = _src.script.parent
     BUILTIN[f"{_name}3"] = FmuSource(
         model=f"{_src.model}3", script=_dir / f"lpmsm_{_name}3_fmu.py",
-        project_files=(_src.script, *_src.project_files,
+        project_files=(_src.script, *_src.project_files, *_FMI3_EXTRA.get(_name, ()),
                        HERE / "lpmsm_slave_common.py", HERE / "lpmsm_paper_values.py"),
         documentation=_src.documentation, fmi_version=3, package=f"lpmsm_{_name}3")
 del _name, _src, _dir

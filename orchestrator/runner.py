@@ -133,8 +133,9 @@ def _describe(path: Path, name: str, cache: dict | None) -> FmuInfo:
 class Session:
     """Runs scenarios one after another on FMU instances kept from run to run.
 
-    An instance is kept under its name in the scenario and reused by the next run that has an
-    instance of that name from the same FMU file: reset (``fmi2Reset`` / ``fmi3Reset``), given
+    An instance is kept under its name in the scenario, until the session closes, and reused by the
+    next run that has an instance of that name from the same FMU file (runs without it leave it
+    kept: pythonfmu FMUs are better reused than freed and instantiated again): reset (``fmi2Reset`` / ``fmi3Reset``), given
     that run's start values and initialized, as a fresh one would be. It is replaced by a fresh
     instance when it cannot reset or after it failed fatally. Results are bit-identical to those
     of fresh instances (``tests/orchestrator/test_session.py``). Model descriptions are read once.
@@ -248,10 +249,6 @@ class Session:
             self._text = (scenario, scenario_text(scenario.resolved))
         return self._text[1]
 
-    def _drop_others(self, names) -> None:
-        """Free kept instances whose names the next run does not use."""
-        for name in [n for n in self._units if n not in names]:
-            self._units.pop(name).close()
 
 
 def _fmu_meta(setup: Setup) -> dict:
@@ -410,7 +407,6 @@ def _simulate(session: Session, setup: Setup, recorder, pending, progress, progr
     The master is appended to ``masters`` once made (its ``stats`` tell how far a failed run got)."""
     scn, plan = setup.scenario, setup.plan
     units: dict[str, FmuUnit] = {}
-    session._drop_others({spec.name for spec in scn.fmus})
     try:
         for spec in scn.fmus:
             _check(pending)

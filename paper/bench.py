@@ -1,7 +1,9 @@
 """``lpmsm bench``: how fast the Fig. 7d co-simulation runs, beside a hand-written floor and libcosim.
 
-Every case runs the scenario ``fig7d-proposed`` (three pythonfmu FMUs, 0.5 s simulated,
-1 ms steps: 500 ticks, 1500 FMU steps) in this one process.  The repetitions are
+Every case runs the scenario ``fig7d-proposed-late-estimate`` (three pythonfmu FMUs, 0.5 s simulated,
+1 ms steps: 500 ticks, 1500 FMU steps) in this one process: Fig. 7d with the observer's own identifier,
+the loop every measurement before issue 13 timed (``fig7d-proposed`` has since given the identifier an
+FMU of its own, a fourth: 2000 FMU steps).  The repetitions are
 interleaved: each round runs every case once, in turn, so that a disturbance of a shared
 machine hits all cases alike; each case reports its minimum (the least disturbed run) and
 its median.
@@ -29,7 +31,7 @@ Cases
     Unpinned: the process's CPU affinity as inherited; pinned: the creating thread confined
     to one CPU before the execution (and so its worker thread pool) is created.
 ``cold-start``
-    ``lpmsm run fig7d-proposed --quiet --out TMP`` as a new process, wall time.
+    ``lpmsm run fig7d-proposed-late-estimate --quiet --out TMP`` as a new process, wall time.
 ``recorder``
     :class:`~lpmsm.orchestrator.results.CsvRecorder` writing rows of Fig. 7d's 13 recorded
     columns (values taken from the Gauss-Seidel run), microseconds per row; ``recorder-npy``:
@@ -81,7 +83,7 @@ __all__ = ["SCENARIO", "TRAJECTORY", "LIBCOSIM_TOLERANCE", "BenchError", "CaseTi
            "run_bench", "format_table"]
 
 #: The benchmarked scenario.
-SCENARIO = "fig7d-proposed"
+SCENARIO = "fig7d-proposed-late-estimate"
 #: The signal every case's trajectory is compared on.
 TRAJECTORY = ("plant", "x")
 #: Largest |x_libcosim - x_jacobi| [m] for which a speedup is still reported: 1e-12 m is 1e-9 of the
@@ -554,7 +556,7 @@ def lpmsm_command() -> list[str]:
 
 
 def run_cold_start(out: Path, *, fmu_dir: Path | str | None = None) -> tuple[float, list[float]]:
-    """Wall time of one ``lpmsm run fig7d-proposed --quiet --out OUT`` process, and its plant.x."""
+    """Wall time of one ``lpmsm run SCENARIO --quiet --out OUT`` process, and its plant.x."""
     cmd = [*lpmsm_command(), "run", SCENARIO, "--quiet", "--out", str(out)]
     if fmu_dir is not None:
         cmd += ["--fmu-dir", str(fmu_dir)]

@@ -1,7 +1,7 @@
 """``lpmsm bench --sweep``: Fig. 7d cases per second through the sweep engine, on 1 and 2 Dask workers and in
 this process without Dask, and the Dask overhead per case.
 
-The sweep: ``fig7d-proposed`` cut to 0.3 s simulated (three FMUs at 1 ms) with the plant's mass on a grid
+The sweep: ``fig7d-proposed-late-estimate`` (the three-FMU Fig. 7d that ``lpmsm bench`` times) cut to 0.3 s simulated (three FMUs at 1 ms) with the plant's mass on a grid
 of ``cases`` values from M to 3M, one metric, no signals kept. Both local clusters (one and two
 worker processes, one thread each) are started once, before the timing, and each runs the sweep
 once untimed (the FMUs installed and instantiated on its workers). Then in each of ``repeat``
@@ -33,7 +33,7 @@ METRIC = "tracking_error_2norm"
 
 def _write_sweep(folder: Path, cases: int) -> Path:
     path = folder / "bench-fig7d.yaml"
-    path.write_text(f"name: bench-fig7d\nbase: fig7d-proposed\nset: {{stop_time: 0.3}}\nvary:\n  - plant.M: {{linspace: [4.55, 13.65, {cases}]}}\n"
+    path.write_text(f"name: bench-fig7d\nbase: fig7d-proposed-late-estimate\nset: {{stop_time: 0.3}}\nvary:\n  - plant.M: {{linspace: [4.55, 13.65, {cases}]}}\n"
                     f"metrics: [{METRIC}]\n", encoding="utf-8")
     return path
 
@@ -93,7 +93,7 @@ def run_sweep_bench(cases: int = 200, repeat: int = 3, *, fmu_dir=None, progress
                     say(f"bench --sweep: round {r + 1}/{repeat} {way}: {cases / whole:.1f} cases/s whole, "
                         f"{cases / df.attrs['summary']['wall_s']:.1f} executing")
     out = {"machine": machine_info(), "cases": cases, "repeat": repeat, "interleaved": True,
-           "scenario": "fig7d-proposed (0.3 s simulated, 3 FMUs at 1 ms)", "check_s": check_s,
+           "scenario": "fig7d-proposed-late-estimate (0.3 s simulated, 3 FMUs at 1 ms)", "check_s": check_s,
            "cluster_startup_s": {str(n): s for n, s in startup.items()},
            "loop_s": {"min": loop_min, "median": loop_median}, "ways": {}}
     for way, t in times.items():

@@ -89,15 +89,17 @@ class Figure:
 
 _IQ34 = values.M * 3 * values.MU_DR ** 2 / (values.KT * values.KX) / 10.0   # eq. (34), 0.1 cm step at 3 M
 _PEAK_NOTE = ("eq. (34) is the peak of ideal model following at this mass, reached at t = 0; the sampled "
-              "loop issues its first feedforward sample before any estimate exists, the identifier's value "
-              "reaches the feedforward two samples later (after the controller and observer samples of the "
-              "first motion), and M_eq = M + (1 - w) dM adapts only half of dM, the robust compensation "
-              "supplying the rest with its own lag.")
-_NORM_D_NOTE = ("the sampled identifier cannot know dM before the stage moves: the feedforward's largest "
-                "samples (t = 0 and 1 ms) go out with the nominal mass and the deficit is then corrected by "
-                "feedback; the diagnostic case fig7d_oracle (dM given from t = 0) shows what the scheme "
-                "leaves without that start-up, the rest being the current loop and the Tustin feedforward "
-                "on a zero-order-hold plant.")
+              "loop issues its first feedforward sample before any estimate exists (the identifier's first "
+              "estimate adapts the second sample), and M_eq = M + (1 - w) dM adapts only half of dM, the "
+              "robust compensation supplying the rest with its own lag; with dM known in advance (fig7d_oracle) "
+              "and per rate: docs/studies.md.")
+_NORM_D_NOTE = ("the sampled identifier cannot know dM before the stage moves: the feedforward's first "
+                "sample (t = 0) goes out with the nominal mass; the estimate from the first motion adapts the "
+                "second (the identifier runs ahead of the controller in each sample; one sample later, as "
+                "inside the observer, gives 0.00443: fig7d_late). The diagnostic case fig7d_oracle (dM given "
+                "from t = 0) shows what the scheme leaves without that start-up, the rest being the current "
+                "loop and the Tustin feedforward on a zero-order-hold plant; near-continuously the scheme "
+                "reaches the paper's value (docs/studies.md).")
 
 CASES: tuple[Case, ...] = (
     Case(id="fig3a", scenario="fig3a-nominal-step.yaml", label="a: M = 4.55 kg, simulated conditions", paper={
@@ -155,6 +157,13 @@ CASES: tuple[Case, ...] = (
         "peak_current_command": "M_eq = M + (1 - w) dM carries half of dM in the feedforward; the "
                                 "compensation w(s) eps_d adds the rest with the lag of its filters.",
     }),
+    Case(id="fig7d_late", scenario="fig7d-proposed-late-estimate.yaml",
+         label="d, estimate one sample later (observer's identifier)", paper={
+             "tracking_error_2norm": Published(value=0.0016e-3, source="Sec. IV-C (scheme d)"),
+         }, notes={"tracking_error_2norm": "the data flow before issue 13: the controller steps before the "
+                                           "observer, so the observer's estimate of each sample reaches the "
+                                           "feedforward one sample later (the first motion's at the third "
+                                           "sample); the estimates themselves are the identifier's."}),
     Case(id="fig7d_two_mass", scenario="fig7d-two-mass.yaml", label="d, load on a spring (two-mass plant)"),
     Case(id="fig8b", scenario="fig8b-2dofc.yaml", label="b: 2DOFC"),
     Case(id="fig8c", scenario="fig8c-robust.yaml", label="c: 2DOFC + RC"),
@@ -201,7 +210,7 @@ FIGURES: tuple[Figure, ...] = (
     Figure(id="fig7", title="Fig. 7: M = 3 x 4.55 kg, 0.1 cm step",
            cases=("fig3a", "fig7b", "fig7c", "fig7d", "fig7d_gsc1"), panels=_STEP_PANELS),
     Figure(id="fig7-readings", title="Fig. 7 cases under the readings of the missing Fig. 2 (where G_sc acts)",
-           cases=("fig7c", "fig7c_gsc_branch", "fig7d", "fig7d_gsc_branch", "fig7d_gsc1", "fig7d_oracle"),
+           cases=("fig7c", "fig7c_gsc_branch", "fig7d", "fig7d_gsc_branch", "fig7d_gsc1", "fig7d_oracle", "fig7d_late"),
            panels=_TRACKING_PANELS),
     Figure(id="fig8", title="Fig. 8: M = 3 x 4.55 kg, 1 N load step", cases=("fig8b", "fig8c", "fig8d"),
            panels=_STEP_PANELS[:1]),

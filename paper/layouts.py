@@ -14,7 +14,7 @@ _POSITION = Panel(signal="plant.x", title="position", unit="m", references=("con
 _VELOCITY = Panel(signal="plant.v", title="velocity", unit="m/s")
 _OBSERVER = (Panel(signal="observer.eps_d", title="estimated disturbance current", unit="A"),
              Panel(signal="observer.iq_comp", title="compensation current", unit="A"),
-             Panel(signal="observer.dM_hat", title="identified mass change", unit="kg"))
+             Panel(signal="identifier.dM_hat", title="identified mass change", unit="kg"))
 
 #: Default of ``lpmsm plot``: the controller's current command (recorded by every scenario).
 PAPER_LAYOUT: Layout = ((_POSITION, _VELOCITY, Panel(signal="controller.iq_c", title="current command", unit="A")),

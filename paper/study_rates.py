@@ -29,8 +29,8 @@ SWEEPS = ("rate-fig3a", "rate-fig3b", "rate-fig7", "rate-fig8", "rate-fig11")
 FIGURE_OF = {"rate-fig3a": "Fig. 3a", "rate-fig3b": "Fig. 3b", "rate-fig7": "Fig. 7", "rate-fig8": "Fig. 8",
              "rate-fig11": "Fig. 11"}
 #: The keys of the rate factor (one zip), and the rates [kHz] the report's reduced grid keeps of it.
-RATE_KEYS = ("controller.Ts", "observer.Ts", "fmus/controller/step", "fmus/observer/step", "fmus/plant/step",
-             "record/interval")
+RATE_KEYS = ("controller.Ts", "observer.Ts", "identifier.Ts", "fmus/controller/step", "fmus/observer/step",
+             "fmus/identifier/step", "fmus/plant/step", "record/interval")
 REDUCED_RATES = (1.0, 5.0, 20.0)
 LOOP_KEY = "plant.ideal_current_loop"
 #: Names of the two current-loop choices (``plant.ideal_current_loop`` false / true).
@@ -38,7 +38,8 @@ LOOPS = {False: "PI 30 kHz", True: "ideal"}
 #: The cases with published values whose numbers are tabled even without one (``–``) and the metrics shown.
 SHOWN_UNPUBLISHED = ("tracking_error_2norm", "max_dip")
 #: The scheme keys the sweeps of Figs. 7, 8 and 11 zip.
-SCHEME_KEYS = ("observer.w", "controller.w", "observer.identify", "controller.adapt_ffc", "observer.use_gsc")
+SCHEME_KEYS = ("observer.w", "controller.w", "identifier.identify", "controller.adapt_ffc", "observer.use_gsc",
+               "identifier.use_gsc")
 _NOT_METRICS = {"case", "case_hash", "status", "error", "wall_time_s", "worker", "attempts", LOOP_KEY, *RATE_KEYS,
                 *SCHEME_KEYS}
 
@@ -50,7 +51,7 @@ def _case_id(sweep: str, row) -> str:
         return fig
     if float(row["observer.w"]) == 0.0:
         scheme = "b"
-    elif int(row["observer.identify"]) == 0:
+    elif int(row["identifier.identify"]) == 0:
         scheme = "c"
     else:
         scheme = "d"

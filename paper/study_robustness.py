@@ -29,7 +29,7 @@ __all__ = ["SWEEP", "SCHEMES", "SCHEME_KEYS", "METRICS", "PERCENTILES", "STABLE_
 
 SWEEP = "robustness-montecarlo"
 #: Start values that select each scheme, in the order of :data:`SCHEME_KEYS`.
-SCHEME_KEYS = ("observer.w", "observer.identify", "controller.adapt_ffc")
+SCHEME_KEYS = ("observer.w", "identifier.identify", "controller.adapt_ffc")
 SCHEMES = {"2DOFC": (0.0, 0, False), "2DOFC + robust": (0.5, 0, False), "proposed": (0.5, 1, True)}
 #: Quantities of the study: column, label, unit shown, factor from SI.
 METRICS = {
@@ -54,7 +54,7 @@ def with_scheme(df: pd.DataFrame, *, nominal_mass: float = values.M) -> pd.DataF
         for key, value in zip(SCHEME_KEYS, settings):
             hit &= (out[key].astype(float) == float(value)).to_numpy()
         out.loc[hit, "scheme"] = name
-    identifies = out["observer.identify"].astype(float) > 0
+    identifies = out["identifier.identify"].astype(float) > 0
     out["dM_error"] = np.where(identifies, out["dM_hat_final"] - (out["plant.M"] - nominal_mass), math.nan)
     out["peak_current_command"] = out["peak_current_command"].abs()
     out["unstable"] = unstable_cases(out)

@@ -2,7 +2,7 @@
 
 Pure functions of the DataFrame of :func:`lpmsm.orchestrator.sweep_run.run_sweep`;
 :func:`plot_tradeoff` is the only function that imports matplotlib.  Each curve is one scheme
-(``observer.identify`` 0: 2DOFC + robust, 1: proposed), one true mass and one dead time, traced by
+(``identifier.identify`` 0: 2DOFC + robust, 1: proposed), one true mass and one dead time, traced by
 ``w``: the tracking-error 2-norm against the peak current command and against its peak rate, the
 largest change of the command in one 1 ms sample per second, over the whole run
 (``peak_current_rate``: mostly the first sample's jump from 0 to the feedforward's answer to the
@@ -34,7 +34,7 @@ def curves(df: pd.DataFrame, *, nominal_mass: float = values.M) -> pd.DataFrame:
     """A copy sorted by curve and ``w`` with ``scheme``, ``mass_ratio``, ``delay_ms``, ``w``,
     ``unstable`` and ``undecided`` columns, and the peak current as a magnitude."""
     out = df.copy()
-    out["scheme"] = out["observer.identify"].astype(int).map(SCHEME_NAMES)
+    out["scheme"] = out["identifier.identify"].astype(int).map(SCHEME_NAMES)
     out["mass_ratio"] = (out["plant.M"] / nominal_mass).round(6)
     out["delay_ms"] = (out["connections/plant.iq_ref/delay"] * 1e3).round(6)
     out["w"] = out["observer.w"].astype(float)

@@ -6,3 +6,5 @@ description: as fig7d-proposed, with G_sc = 1 (use_gsc off)
 fmus:
   observer:
     start: {use_gsc: false}
+  identifier:
+    start: {use_gsc: false}

@@ -9,14 +9,14 @@ base: fig7d-proposed
 set:
   stop_time: 3.0
   inputs/plant.f_load: {kind: step, at: 0.1, before: 0.0, after: 0.0}
-  record/variables: [controller.e_x, plant.x, plant.v, observer.iq_ref, observer.dM_hat]
+  record/variables: [controller.e_x, plant.x, plant.v, observer.iq_ref, identifier.dM_hat]
   metrics/v_0p1_0p5: {kind: envelope_ratio, signal: plant.v, start: 0.1, stop: 0.5}
   metrics/v_1_3: {kind: envelope_ratio, signal: plant.v, start: 1.0, stop: 3.0}
   metrics/iq_0p1_0p5: {kind: envelope_ratio, signal: observer.iq_ref, start: 0.1, stop: 0.5}
   metrics/ex_0p1_0p5: {kind: envelope_ratio, signal: controller.e_x, start: 0.1, stop: 0.5}
 vary:
   - zip:
-      observer.identify: [0, 1]
+      identifier.identify: [0, 1]
       controller.adapt_ffc: [false, true]
   - plant.M: [4.55, 13.65]
   - connections/plant.iq_ref/delay: [0 ms, 1 ms, 2 ms, 3 ms]

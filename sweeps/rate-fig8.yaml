@@ -9,13 +9,15 @@ vary:
   - zip:                          # the schemes b, c, d (as parts/robust.yaml, parts/proposed.yaml)
       observer.w: [0.0, 0.5, 0.5]
       controller.w: [0.0, 0.5, 0.5]
-      observer.identify: [0, 0, 1]
+      identifier.identify: [0, 0, 1]
       controller.adapt_ffc: [false, false, true]
-  - zip:                          # the controller and observer rate: 1, 2, 5, 10, 20 kHz (parts/rate-*.yaml)
+  - zip:                          # the controller, observer and identifier rate: 1, 2, 5, 10, 20 kHz (parts/rate-*.yaml)
       controller.Ts: [0.001, 0.0005, 0.0002, 0.0001, 0.00005]
       observer.Ts: [0.001, 0.0005, 0.0002, 0.0001, 0.00005]
+      identifier.Ts: [0.001, 0.0005, 0.0002, 0.0001, 0.00005]
       fmus/controller/step: [1/1000, 1/2000, 1/5000, 1/10000, 1/20000]
       fmus/observer/step: [1/1000, 1/2000, 1/5000, 1/10000, 1/20000]
+      fmus/identifier/step: [1/1000, 1/2000, 1/5000, 1/10000, 1/20000]
       fmus/plant/step: [1/1000, 1/2000, 1/5000, 1/10000, 1/20000]
       record/interval: [1/1000, 1/2000, 1/5000, 1/10000, 1/20000]
   - plant.ideal_current_loop: [false, true]   # the plant's 30 kHz PI current loop, or I_q = I_q* at once

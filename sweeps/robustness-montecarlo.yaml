@@ -20,12 +20,12 @@ base: fig7d-proposed
 set:
   stop_time: 0.5
   inputs/plant.f_load: {kind: step, at: 0.1, before: 0.0, after: 0.0}
-  record/variables: [controller.e_x, plant.x, plant.v, observer.iq_ref, observer.dM_hat]
+  record/variables: [controller.e_x, plant.x, plant.v, observer.iq_ref, identifier.dM_hat]
   metrics/envelope_ratio: {signal: plant.v, start: 0.1}
 vary:
   - zip:
       observer.w: [0.0, 0.5, 0.5]
-      observer.identify: [0, 0, 1]
+      identifier.identify: [0, 0, 1]
       controller.adapt_ffc: [false, false, true]
   - sample:
       n: 500

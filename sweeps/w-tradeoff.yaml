@@ -12,13 +12,13 @@ description: "w trade-off: 2-norm vs peak current and current rate, w = 0..0.9, 
 base: fig7d-proposed
 set:
   stop_time: 0.5
-  record/variables: [controller.e_x, plant.x, plant.v, observer.iq_ref, observer.dM_hat]
+  record/variables: [controller.e_x, plant.x, plant.v, observer.iq_ref, identifier.dM_hat]
   metrics/envelope_ratio: {signal: plant.v, start: 0.1}
   metrics/peak_current_rate: {kind: peak_rate, signal: observer.iq_ref, unit: A}
   metrics/peak_current_rate_after_1ms: {kind: peak_rate, signal: observer.iq_ref, start: 0.001, unit: A}
 vary:
   - zip:
-      observer.identify: [0, 1]
+      identifier.identify: [0, 1]
       controller.adapt_ffc: [false, true]
   - plant.M: [4.55, 13.65]
   - connections/plant.iq_ref/delay: [0 ms, 2 ms]

@@ -35,6 +35,12 @@ def observer_fmu(fmu_dir) -> Path:
 
 
 @pytest.fixture(scope="session")
+def identifier_fmu(fmu_dir) -> Path:
+    """Freshly built ParameterIdentifier.fmu."""
+    return fmu_build.ensure_built("identifier", fmu_dir)
+
+
+@pytest.fixture(scope="session")
 def two_mass_plant_fmu(fmu_dir) -> Path:
     """Freshly built LpmsmTwoMassPlant.fmu (the example of a replacement plant)."""
     return fmu_build.ensure_built("two_mass_plant", fmu_dir)

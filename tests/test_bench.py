@@ -38,7 +38,7 @@ def test_the_json_has_the_headline_keys_as_finite_positive_numbers(result):
     for key in KEYS:
         assert positive(result[key]), key
     assert result["repeat"] == 2 and result["interleaved"] is True
-    assert result["scenario"] == "fig7d-proposed" and result["fmu_steps_per_run"] == 1500
+    assert result["scenario"] == "fig7d-proposed-late-estimate" and result["fmu_steps_per_run"] == 1500
     assert result["run_overhead_ratio"] == result["cases"]["reused-run"]["min"] / result["cases"]["reused-run-loop"]["min"]
     assert result["reuse_run_s"] == result["cases"]["reused-run"]["min"] and result["run_overhead_ratio"] > 1
     assert result["cases"]["reused-run"]["trajectory"]["bit_identical"]

@@ -1,4 +1,4 @@
-"""``lpmsm build [--fmi 3]``: builds the three FMUs into --out and prints their paths; failures are one line."""
+"""``lpmsm build [--fmi 3]``: builds the FMUs into --out and prints their paths; failures are one line."""
 from __future__ import annotations
 
 from pathlib import Path
@@ -7,7 +7,7 @@ from lpmsm.fmus import build as fmu_build
 from lpmsm.orchestrator.cli import main
 
 
-def test_build_prints_the_three_fmu_paths(tmp_path, capsys):
+def test_build_prints_the_fmu_paths(tmp_path, capsys):
     assert main(["build", "--out", str(tmp_path)]) == 0
     lines = capsys.readouterr().out.strip().splitlines()
     printed = {line.split()[0]: Path(line.split()[1]) for line in lines}
@@ -19,11 +19,11 @@ def test_build_prints_the_three_fmu_paths(tmp_path, capsys):
     assert {p: p.stat().st_mtime_ns for p in printed.values()} == stamps
 
 
-def test_build_fmi3_prints_the_three_fmi3_fmu_paths(tmp_path, capsys):
+def test_build_fmi3_prints_the_fmi3_fmu_paths(tmp_path, capsys):
     assert main(["build", "--out", str(tmp_path), "--fmi", "3"]) == 0
     lines = capsys.readouterr().out.strip().splitlines()
     printed = {line.split()[0]: Path(line.split()[1]) for line in lines}
-    assert printed == {name: fmu_build.fmu_path(name, tmp_path) for name in ("plant3", "controller3", "observer3")}
+    assert printed == {name: fmu_build.fmu_path(name, tmp_path) for name in ("plant3", "controller3", "observer3", "identifier3")}
     assert all(p.is_file() and p.stat().st_size > 0 for p in printed.values())
 
 

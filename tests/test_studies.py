@@ -55,7 +55,7 @@ def montecarlo(n=40, seed=1) -> pd.DataFrame:
         for i in range(n):
             m = 4.55 * (1 + 2 * i / (n - 1))
             unstable = scheme != "2DOFC" and i < 4
-            rows.append({"observer.w": w, "observer.identify": identify, "controller.adapt_ffc": adapt,
+            rows.append({"observer.w": w, "identifier.identify": identify, "controller.adapt_ffc": adapt,
                          "plant.M": m, DELAY: 1e-3 * (i % 4),
                          "tracking_error_2norm": (3e-5 if scheme == "2DOFC" else 1e-5) * (1 + rng.random()),
                          "peak_current_command": -(1.0 + rng.random()) if i % 2 else 1.0 + rng.random(),
@@ -95,7 +95,7 @@ def tradeoff_table() -> pd.DataFrame:
                 limit = 0.5 if (m == 4.55 and td) else 2.0
                 for w in np.round(np.linspace(0.0, 0.9, 19), 10):
                     unstable = w >= limit
-                    rows.append({"observer.identify": identify, "controller.adapt_ffc": bool(identify),
+                    rows.append({"identifier.identify": identify, "controller.adapt_ffc": bool(identify),
                                  "plant.M": m, DELAY: td, "observer.w": w, "controller.w": w,
                                  "tracking_error_2norm": 1e-4 if unstable else 3e-5 * (1 - w) + 1e-6 * (w - 0.6) ** 2,
                                  "peak_current_command": 7.5 if unstable else 1 + w,
@@ -159,7 +159,7 @@ def test_the_report_section_has_the_three_studies_their_figures_and_json(tmp_pat
 
 
 def test_a_reduced_grid_names_one_factor(tmp_path, monkeypatch):
-    monkeypatch.setitem(studies.REDUCED, "w-tradeoff", {"zip": {"observer.identify": [0], "controller.adapt_ffc": [0]}})
+    monkeypatch.setitem(studies.REDUCED, "w-tradeoff", {"zip": {"identifier.identify": [0], "controller.adapt_ffc": [0]}})
     with pytest.raises(ValueError, match="reduced grid of w-tradeoff: 'zip' names 2 factors of vary, not one"):
         studies.reduced_sweep("w-tradeoff", tmp_path)
 

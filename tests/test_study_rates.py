@@ -32,7 +32,7 @@ def _fig7_table() -> pd.DataFrame:
             for ideal in (False, True):
                 f = 5.0 if scheme == "g" else (1.0 if ideal else 1.2) + 1.0 / khz
                 rows.append({"case": len(rows), "case_hash": "x", "observer.w": w, "controller.w": w,
-                             "observer.identify": ident, "controller.adapt_ffc": bool(ident),
+                             "identifier.identify": ident, "controller.adapt_ffc": bool(ident),
                              "observer.use_gsc": gsc, "controller.Ts": 1e-3 / khz, "observer.Ts": 1e-3 / khz,
                              "fmus/controller/step": 1e-3 / khz, "fmus/observer/step": 1e-3 / khz,
                              "fmus/plant/step": 1e-3 / khz, "record/interval": 1e-3 / khz,

@@ -30,6 +30,6 @@ for mass in (4.55, 9.1, 13.65):
     print(f"M = {mass:5.2f} kg: tracking-error 2-norm {norm * 1e3:.5f} mm*s^0.5, peak current {peak:.3f} A")
     results.append(load_result(run.out_dir))
 
-png = plot_results(results, out / "masses.png", signals=["plant.x", "controller.e_x", "observer.dM_hat"],
+png = plot_results(results, out / "masses.png", signals=["plant.x", "controller.e_x", "identifier.dM_hat"],
                    labels=[f"M = {m:g} kg" for m in (4.55, 9.1, 13.65)])
 print(f"wrote {png}")

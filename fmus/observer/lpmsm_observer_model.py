@@ -90,10 +90,14 @@ from dataclasses import dataclass
 
 try:  # inside the project package
     from .. import lpmsm_paper_values as paper
-except ImportError:  # inside the FMU: fmus/lpmsm_paper_values.py, shipped under this FMU's own name
-    import lpmsm_observer_paper_values as paper
+except ImportError:  # inside an FMU: fmus/lpmsm_paper_values.py, shipped under a name of that FMU's own:
+    # this module shipped as <prefix>_model finds it as <prefix>_paper_values (lpmsm_observer_paper_values in
+    # DisturbanceObserver; the identifier FMU ships this module as lpmsm_identifier_observer_model)
+    import importlib
 
-__all__ = ["ObserverParams", "DisturbanceObserver", "IDENTIFY_OFF", "IDENTIFY_MASS",
+    paper = importlib.import_module(__name__.removesuffix("_model") + "_paper_values")
+
+__all__ = ["ObserverParams", "DisturbanceObserver", "ParameterIdentifier", "IDENTIFY_OFF", "IDENTIFY_MASS",
            "IDENTIFY_MASS_AND_DAMPING"]
 
 IDENTIFY_OFF = 0
@@ -220,7 +224,7 @@ class DisturbanceObserver:
     """
 
     __slots__ = ("params", "_c0", "_ca1", "_h0", "_h1", "_sG", "_sGi", "_sH", "_sW",
-                 "_gsc_comp", "_gsc_id", "_hist", "_hpos", "_first", "_x0", "_e_prev", "_sum", "_dM", "_dD", "_p11", "_p12", "_p22",
+                 "_gsc_comp", "_gsc_id", "_hist", "_hpos", "_first", "_x0", "_e_prev", "_sum", "_rls",
                  "_half_Ts", "_hold")
 
     def __init__(self, params: ObserverParams) -> None:
@@ -237,11 +241,7 @@ class DisturbanceObserver:
         self._hpos = 0
         self._first = True
         self._x0 = self._e_prev = self._sum = 0.0
-        self._dM = 0.0
-        self._dD = 0.0
-        self._p11 = params.p0_M
-        self._p12 = 0.0
-        self._p22 = params.p0_D
+        self._rls = _Rls(params)
         self._half_Ts = 0.5 * params.Ts                      # trapezoidal weight Ts/2, s
         self._hold = params.Kt * 0.5 * params.Ts              # hold correction Kt Ts/2, N s/A (Kt, Ts fixed)
 
@@ -301,7 +301,7 @@ class DisturbanceObserver:
             eps_id = c0 * applied + self._sGi - hv
         else:
             eps_id = eps
-        dM, dD = self._dM, self._dD
+        dM, dD = self._rls.dM, self._rls.dD
         if p.identify != IDENTIFY_OFF:
             dM, dD = self._identify(eps_id, applied, v, x, commit)
         if commit:
@@ -322,34 +322,161 @@ class DisturbanceObserver:
         p = self.params
         x0 = x if self._first else self._x0
         total = self._sum + self._half_Ts * (eps + self._e_prev)   # trapezoidal integral of eps_id, A s
-        dM, dD = self._dM, self._dD
+        rls = self._rls
         if abs(v) > p.excitation:
             y = p.Kt * (total + p.tau * eps)                    # eq. (39), N s
             if p.hold_correction:
                 y -= self._hold * iq_ref                        # Kt (Ts/2) iq_ref
-            f1 = v
-            lam = p.lam
-            if p.identify == IDENTIFY_MASS:
-                p11 = self._p11
-                pf1 = p11 * f1
-                k1 = pf1 / (lam + f1 * pf1)
-                dM = dM + k1 * (y - dM * f1)                    # eq. (41)
-                if commit:
-                    self._p11 = (p11 - k1 * pf1) / lam
-            else:
-                f2 = x - x0
-                p11, p12, p22 = self._p11, self._p12, self._p22
-                pf1 = p11 * f1 + p12 * f2
-                pf2 = p12 * f1 + p22 * f2
-                den = lam + f1 * pf1 + f2 * pf2
-                k1, k2 = pf1 / den, pf2 / den
-                err = y - dM * f1 - dD * f2                     # eq. (40)
-                dM, dD = dM + k1 * err, dD + k2 * err
-                if commit:
-                    self._p11 = (p11 - k1 * pf1) / lam
-                    self._p12 = (p12 - k1 * pf2) / lam
-                    self._p22 = (p22 - k2 * pf2) / lam
+            dM, dD = rls.update(y, v, x - x0, commit)
+        else:
+            dM, dD = rls.dM, rls.dD
         if commit:
-            self._sum, self._e_prev, self._dM, self._dD = total, eps, dM, dD
+            self._sum, self._e_prev = total, eps
+            self._x0, self._first = x0, False
+        return dM, dD
+
+
+class _Rls:
+    """Recursive least squares of ``y = dM v + dD (x - x0)`` (eq. 40; ``dD`` held at 0 for eq. 41).
+
+    Forgetting factor ``lam`` per update, initial covariance ``diag(p0_M, p0_D)``.
+    """
+
+    __slots__ = ("mass_only", "lam", "dM", "dD", "p11", "p12", "p22")
+
+    def __init__(self, params: ObserverParams) -> None:
+        self.mass_only = params.identify == IDENTIFY_MASS
+        self.lam = params.lam
+        self.dM = self.dD = 0.0
+        self.p11, self.p12, self.p22 = params.p0_M, 0.0, params.p0_D
+
+    def update(self, y: float, f1: float, f2: float, commit: bool) -> tuple[float, float]:
+        """Estimates after the sample ``y = [dM, dD] . [f1, f2]``; the covariance advances when ``commit``."""
+        lam = self.lam
+        dM, dD = self.dM, self.dD
+        if self.mass_only:
+            p11 = self.p11
+            pf1 = p11 * f1
+            k1 = pf1 / (lam + f1 * pf1)
+            dM = dM + k1 * (y - dM * f1)                        # eq. (41)
+            if commit:
+                self.p11 = (p11 - k1 * pf1) / lam
+        else:
+            p11, p12, p22 = self.p11, self.p12, self.p22
+            pf1 = p11 * f1 + p12 * f2
+            pf2 = p12 * f1 + p22 * f2
+            den = lam + f1 * pf1 + f2 * pf2
+            k1, k2 = pf1 / den, pf2 / den
+            err = y - dM * f1 - dD * f2                         # eq. (40)
+            dM, dD = dM + k1 * err, dD + k2 * err
+            if commit:
+                self.p11 = (p11 - k1 * pf1) / lam
+                self.p12 = (p12 - k1 * pf2) / lam
+                self.p22 = (p22 - k2 * pf2) / lam
+        if commit:
+            self.dM, self.dD = dM, dD
+        return dM, dD
+
+
+class ParameterIdentifier:
+    """The identifier of eq. (39)-(41) run ahead of the controller, at the start of each sample.
+
+    At sample ``k`` the integrated equation needs the measurements ``v_k, x_k`` and only the
+    commands before ``k``: the drive held ``iq_ref,k-1`` over ``[t_k-1, t_k]``, and with ``G_sc`` and
+    the hold correction the new command ``iq_ref,k`` drops out of ``y_k`` exactly (its weight is
+    ``Kt (Ts/2 + tau) b0 - Kt Ts/2 = 0`` with ``b0 = Ts/(Ts + 2 tau)``, the direct term of
+    ``G_sc``).  So the estimate from ``v_k`` can reach the feedforward of the same sample ``k``; the
+    observer's own identifier (:class:`DisturbanceObserver`, ``identify``) computes the same estimate
+    only after the controller has used the previous one.
+
+    ``step(iq_prev, v, x)`` first completes sample ``k-1`` with its command ``iq_prev`` (now known),
+    then estimates from sample ``k``.  The command of sample ``k`` is taken as held at ``iq_prev``:
+    exact where it drops out (``G_sc`` with ``hold_correction``, and with ``gsc_delay > 0``, where
+    ``G_sc`` sees the command of ``gsc_delay`` samples ago), and otherwise (``G_sc = 1``, or no hold
+    correction) the command the drive carries at ``t_k`` before the new one is applied.  Before the
+    first sample the drive is at rest (every command zero).  Given the same commands and
+    measurements, the estimates equal the observer's (``gsc_placement`` 0 and 1 alike, since both
+    give the identifier ``G_sc(iq_ref) - (M s + D)/(Kt (1+tau s)) v``) up to rounding, one sample earlier.
+
+    Parameters
+    ----------
+    params : ObserverParams
+        The observer's parameters; this class uses the nominal model, ``tau``, ``Ts``, ``use_gsc``,
+        ``gsc_delay``, ``hold_correction`` and the identifier's (``identify`` 0 gives estimates 0).
+    """
+
+    __slots__ = ("params", "_c0", "_ca1", "_h0", "_h1", "_gsc", "_sG", "_sH", "_hv", "_held", "_hist", "_hpos",
+                 "_first", "_x0", "_e_prev", "_sum", "_rls", "_half_Ts", "_hold")
+
+    def __init__(self, params: ObserverParams) -> None:
+        self.params = params
+        self._c0, self._ca1 = params.lowpass()
+        self._h0, self._h1, _ = params.inverse_model()
+        self._gsc = params.use_gsc
+        self._sG = 0.0    # G_sc state before the pending sample
+        self._sH = 0.0    # inverse-model state after the pending sample
+        self._hv = 0.0    # inverse-model output of the pending sample
+        self._held = 0.0  # the command taken for the pending sample
+        self._hist = [0.0] * (params.gsc_delay if params.use_gsc else 0)  # last gsc_delay commands, oldest at _hpos
+        self._hpos = 0
+        self._first = True
+        self._x0 = self._e_prev = self._sum = 0.0
+        self._rls = _Rls(params)
+        self._half_Ts = 0.5 * params.Ts
+        self._hold = params.Kt * 0.5 * params.Ts
+
+    def retune(self, params: ObserverParams) -> None:
+        """Switch to new tunable parameters (``excitation``), keeping the state."""
+        self.params = params
+
+    def step(self, iq_prev: float, v: float, x: float, *, commit: bool = True) -> tuple[float, float]:
+        """Estimates from the sample whose measurements are given; advance the state when ``commit``.
+
+        Parameters
+        ----------
+        iq_prev : float
+            Total current command of the previous sample in A (ignored at the first sample).
+        v, x : float
+            Measured velocity in m/s and position in m of this sample.
+
+        Returns
+        -------
+        dM_hat, dD_hat : float
+            Identified mass change in kg and damping change in kg/s.
+        """
+        p = self.params
+        c0, ca1 = self._c0, self._ca1
+        hist = self._hist
+        total, e_prev, sG = self._sum, self._e_prev, self._sG
+        if not self._first:  # complete the previous sample with its command
+            applied = self._held if hist else iq_prev
+            g = c0 * applied + sG if self._gsc else applied
+            eps = g - self._hv
+            total = total + self._half_Ts * (eps + e_prev)
+            e_prev = eps
+            if self._gsc:
+                sG = c0 * applied - ca1 * g
+        x0 = x if self._first else self._x0
+        if hist:  # the command G_sc sees now, gsc_delay samples old (iq_prev is the newest)
+            pos = (self._hpos + (0 if self._first else 1)) % len(hist)
+            held = iq_prev if len(hist) == 1 and not self._first else hist[pos]
+        else:
+            held = 0.0 if self._first else iq_prev
+        hv = self._h0 * v + self._sH
+        rls = self._rls
+        dM, dD = rls.dM, rls.dD
+        if p.identify != IDENTIFY_OFF and abs(v) > p.excitation:
+            eps = (c0 * held + sG if self._gsc else held) - hv
+            y = p.Kt * (total + self._half_Ts * (eps + e_prev) + p.tau * eps)   # eq. (39), N s
+            if p.hold_correction:
+                y -= self._hold * held
+            dM, dD = rls.update(y, v, x - x0, commit)
+        if commit:
+            if hist and not self._first:
+                hist[self._hpos] = iq_prev
+                self._hpos = (self._hpos + 1) % len(hist)
+            self._sum, self._e_prev, self._sG = total, e_prev, sG
+            self._sH = self._h1 * v - ca1 * hv
+            self._hv, self._held = hv, held
             self._x0, self._first = x0, False
         return dM, dD

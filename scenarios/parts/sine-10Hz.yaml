@@ -5,4 +5,3 @@ inputs:
 metrics:
   tracking_error_2norm: {signal: controller.e_x, unit: m}
   peak_current_command: {kind: peak, signal: observer.iq_ref, unit: A}
-  dM_hat_final: {kind: final, signal: observer.dM_hat, unit: kg}

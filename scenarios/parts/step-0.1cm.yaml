@@ -8,5 +8,3 @@ metrics:
   final_position: {kind: final, signal: plant.x, unit: m}
   tracking_error_2norm: {signal: controller.e_x, unit: m}
   peak_current_command: {kind: peak, signal: observer.iq_ref, unit: A}
-  dM_hat_0.1s: {kind: final, signal: observer.dM_hat, stop: 0.1, unit: kg}
-  dM_hat_final: {kind: final, signal: observer.dM_hat, unit: kg}

@@ -11,6 +11,7 @@ from lpmsm.fmus import build as fmu_build
 SHARED = Path(fmu_build.__file__).resolve().with_name("lpmsm_slave_common.py")
 VALUES = Path(fmu_build.__file__).resolve().with_name("lpmsm_paper_values.py")
 RIGID = Path(fmu_build.__file__).resolve().parent / "plant" / "lpmsm_plant_model.py"
+OBSERVER_MODEL = Path(fmu_build.__file__).resolve().parent / "observer" / "lpmsm_observer_model.py"
 
 
 def _resources(fmu: Path) -> dict[str, bytes]:
@@ -26,6 +27,9 @@ def _resources(fmu: Path) -> dict[str, bytes]:
     ("plant", "lpmsm_plant_paper_values", VALUES),
     ("controller", "lpmsm_controller_paper_values", VALUES),
     ("observer", "lpmsm_observer_paper_values", VALUES),
+    ("identifier", "lpmsm_identifier_slave", SHARED),
+    ("identifier", "lpmsm_identifier_observer_paper_values", VALUES),
+    ("identifier", "lpmsm_identifier_observer_model", OBSERVER_MODEL),
     ("two_mass_plant", "lpmsm_two_mass_slave", SHARED),
     ("two_mass_plant", "lpmsm_two_mass_rigid_paper_values", VALUES),
     ("two_mass_plant", "lpmsm_two_mass_rigid_model", RIGID),
@@ -43,6 +47,8 @@ def test_the_shared_source_ships_under_the_fmus_own_name(request, name, module, 
                     "lpmsm_controller_paper_values", "lpmsm_controller_slave"]),
     ("observer", ["lpmsm_observer_fmu", "lpmsm_observer_model", "lpmsm_observer_paper_values",
                   "lpmsm_observer_slave"]),
+    ("identifier", ["lpmsm_identifier_fmu", "lpmsm_identifier_observer_model",
+                    "lpmsm_identifier_observer_paper_values", "lpmsm_identifier_slave"]),
     ("two_mass_plant", ["lpmsm_two_mass_fmu", "lpmsm_two_mass_model", "lpmsm_two_mass_rigid_model",
                         "lpmsm_two_mass_rigid_paper_values", "lpmsm_two_mass_slave"]),
 ])

@@ -1,8 +1,8 @@
-"""The FMI 3.0 builds (plant3, controller3, observer3, pythonfmu3): valid, declared as the FMI 2.0 FMUs are,
+"""The FMI 3.0 builds (plant3, controller3, observer3, identifier3, pythonfmu3): valid, declared as the FMI 2.0 FMUs are,
 and every paper case run on them bit-identical to the same case on the FMI 2.0 FMUs; their binary is
 pythonfmu3's with the use after free at exit corrected (lpmsm.fmus.pythonfmu_patch).
 
-The 26 cases of :data:`lpmsm.paper.cases.CASES` on the paper's plant run in one :class:`~lpmsm.orchestrator.runner.Session`:
+The 27 cases of :data:`lpmsm.paper.cases.CASES` on the paper's plant run in one :class:`~lpmsm.orchestrator.runner.Session`:
 first all on the FMI 2.0 FMUs (the reference), then all on the FMI 3.0 FMUs, through a two-line variant
 scenario that includes the case and sets ``fmus.<instance>.fmu``.  The first FMI 3.0 case runs on fresh
 instances, every later one on instances reset with ``fmi3Reset``; the first case is run once more at the
@@ -31,7 +31,7 @@ from lpmsm.paper.plugin import SCENARIO_DIR
 
 from fmu_variants import needs_valgrind
 
-FMI3 = {"plant": "plant3", "controller": "controller3", "observer": "observer3"}
+FMI3 = {"plant": "plant3", "controller": "controller3", "observer": "observer3", "identifier": "identifier3"}
 #: FMI 2.0 type -> the FMI 3.0 type the same variable is declared with.
 TYPES = {"Real": "Float64", "Integer": "Int32", "Boolean": "Boolean"}
 
@@ -43,16 +43,21 @@ def fmi3_fmus(fmu_dir) -> dict[str, Path]:
 
 
 @pytest.fixture(scope="module")
-def fmi2_fmus(plant_fmu, controller_fmu, observer_fmu) -> dict[str, Path]:
-    return {"plant": plant_fmu, "controller": controller_fmu, "observer": observer_fmu}
+def fmi2_fmus(plant_fmu, controller_fmu, observer_fmu, identifier_fmu) -> dict[str, Path]:
+    return {"plant": plant_fmu, "controller": controller_fmu, "observer": observer_fmu, "identifier": identifier_fmu}
 
 
 def _variant(folder: Path, scenario: str, fmus: dict[str, str]) -> Path:
-    """A scenario that includes shipped ``scenario`` and sets the FMU of the instances in ``fmus``."""
+    """A scenario that includes shipped ``scenario`` and sets the FMU of those instances in ``fmus`` it has."""
+    fmus = {i: f for i, f in fmus.items() if i in _instances(scenario)}
     path = folder / f"{Path(scenario).stem}-{'-'.join(fmus.values())}.yaml"
     lines = [f"include: [{SCENARIO_DIR / scenario}]", "fmus:", *(f"  {i}: {{fmu: {f}}}" for i, f in fmus.items())]
     path.write_text("\n".join(lines) + "\n")
     return path
+
+
+def _instances(scenario: str) -> set[str]:
+    return {f.name for f in load_scenario(SCENARIO_DIR / scenario).fmus}
 
 
 def _assert_identical(got, ref, what: str) -> None:
@@ -94,7 +99,7 @@ def test_fmi3_builds_validate(fmi3_fmus):
         info = describe(fmu)
         assert info.fmi_version == "3.0" and info.model_name == info.model_identifier == fmu.stem
     # the step rule of the sampled FMUs is read from FMI 3.0's <Annotations> as from FMI 2.0's VendorAnnotations
-    for inst in ("controller", "observer"):
+    for inst in ("controller", "observer", "identifier"):
         info = describe(fmi3_fmus[inst])
         assert (info.step_multiple_of, info.step_parameter, info.can_handle_variable_step) == (
             Fraction(1, 1000), "Ts", False)
@@ -147,13 +152,14 @@ def runs(tmp_path_factory, fmu_dir, fmi2_fmus, fmi3_fmus):
         counts = (dict(session.loaded), dict(session.reused))
         fig7d = next(c for c in CASES if c.id == "fig7d").scenario
         mixed = [session.evaluate(_variant(folder, fig7d, fmus), keep_signals=True)
-                 for fmus in ({"plant": "plant3"}, {"controller": "controller3", "observer": "observer3"})]
+                 for fmus in ({"plant": "plant3"}, {"controller": "controller3", "observer": "observer3",
+                                                       "identifier": "identifier3"})]
     return ref, fmi3, again, counts, mixed
 
 
 def test_every_paper_case_is_bit_identical_on_the_fmi3_builds(runs):
     ref, fmi3, _, _, _ = runs
-    assert len(CASES) == 26
+    assert len(CASES) == 27
     for case in CASES:
         assert set(_versions(ref[case.id]).values()) == {"2.0"}
         assert set(_versions(fmi3[case.id]).values()) == {"3.0"}
@@ -163,15 +169,17 @@ def test_every_paper_case_is_bit_identical_on_the_fmi3_builds(runs):
 def test_reset_fmi3_instances_give_the_fresh_result(runs):
     ref, fmi3, again, (loaded, reused), _ = runs
     # one fresh instance per FMI version and instance name; every other run reset a kept one (fmi3Reset)
+    uses = {name: sum(name in _instances(c.scenario) for c in CASES) for name in FMI3}
     assert loaded == {name: 2 for name in FMI3}
-    assert reused == {name: 2 * len(CASES) - 1 for name in FMI3}
+    assert reused == {name: 2 * uses[name] - 2 + (name in _instances(CASES[0].scenario)) for name in FMI3}
     _assert_identical(again, fmi3[CASES[0].id], "after fmi3Reset")
 
 
 def test_fmi2_and_fmi3_units_mix(runs):
     ref, _, _, _, mixed = runs
-    assert [_versions(m) for m in mixed] == [{"plant": "3.0", "controller": "2.0", "observer": "2.0"},
-                                             {"plant": "2.0", "controller": "3.0", "observer": "3.0"}]
+    assert [_versions(m) for m in mixed] == [
+        {"plant": "3.0", "controller": "2.0", "observer": "2.0", "identifier": "2.0"},
+        {"plant": "2.0", "controller": "3.0", "observer": "3.0", "identifier": "3.0"}]
     for m in mixed:
         _assert_identical(m, ref["fig7d"], str(_versions(m)))
 

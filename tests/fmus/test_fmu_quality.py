@@ -18,7 +18,7 @@ from fmpy.validation import validate_fmu
 from fmpy_slave import Slave
 from fmu_variants import needs_valgrind, unpatched
 
-NAMES = ["plant", "controller", "observer"]
+NAMES = ["plant", "controller", "observer", "identifier"]
 
 #: Packages the isolated interpreter may import: the three an FMU may need, plus the host (fmpy) and its deps.
 ISOLATED_PACKAGES = ("numpy", "numpy.libs", "scipy", "scipy.libs", "pythonfmu",

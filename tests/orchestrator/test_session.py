@@ -22,8 +22,9 @@ def test_reused_runs_of_the_paper_loop_equal_fresh_ones(tmp_path, fmu_dir):
     with Session(fmu_dir=fmu_dir) as session:
         for i, (name, overrides) in enumerate(cases):
             session.run(name, tmp_path / f"reused{i}", overrides=overrides)
-        assert session.loaded == {"plant": 1, "controller": 1, "observer": 1}
-        assert session.reused == {"plant": 3, "controller": 3, "observer": 3}
+        # the identifier is kept through fig3b-load-step, which has none, and reused after it
+        assert session.loaded == {"plant": 1, "controller": 1, "observer": 1, "identifier": 1}
+        assert session.reused == {"plant": 3, "controller": 3, "observer": 3, "identifier": 2}
     for i, (name, overrides) in enumerate(cases):
         run_scenario(name, tmp_path / f"fresh{i}", overrides=overrides, fmu_dir=fmu_dir)
         assert same_results(tmp_path / f"reused{i}", tmp_path / f"fresh{i}"), cases[i]
@@ -84,12 +85,17 @@ def test_an_fmu_that_cannot_reset_gets_a_fresh_instance(tmp_path, clock_fmu, c_f
         assert same_results(tmp_path / f"r{i}", tmp_path / "fresh")
 
 
-def test_instances_a_run_does_not_use_are_freed(tmp_path, fmu_dir, clock_fmu, echo_fmu):
+def test_instances_a_run_does_not_use_are_kept_for_a_later_run_and_freed_at_close(tmp_path, fmu_dir, clock_fmu,
+                                                                                  echo_fmu):
     with Session(fmu_dir=fmu_dir) as session:
         session.run(SCENARIOS / "fig3a-nominal-step.yaml", tmp_path / "a")
         session.run(probe(tmp_path, clock_fmu, echo_fmu, "p"), tmp_path / "b")
-        assert sorted(session._units) == ["clock", "echo"]
+        assert sorted(session._units) == ["clock", "controller", "echo", "observer", "plant"]
+        session.run(SCENARIOS / "fig3a-nominal-step.yaml", tmp_path / "c")
+        assert session.loaded == {"plant": 1, "controller": 1, "observer": 1, "clock": 1, "echo": 1}
+        assert session.reused == {"plant": 1, "controller": 1, "observer": 1}
     assert session._units == {}
+    assert same_results(tmp_path / "a", tmp_path / "c")
 
 
 def test_a_scenario_file_is_read_again_when_it_or_an_include_changes(tmp_path, clock_fmu, echo_fmu):

@@ -86,9 +86,9 @@ def test_fmpy_reads_the_fig7d_package(fig7d_ssp):
     comps = {c.name: c for c in ssd.system.elements}
     assert {n: c.source for n, c in comps.items()} == {
         "plant": "resources/LpmsmPlant.fmu", "controller": "resources/TwoDofController.fmu",
-        "observer": "resources/DisturbanceObserver.fmu"}
+        "observer": "resources/DisturbanceObserver.fmu", "identifier": "resources/ParameterIdentifier.fmu"}
     links = {(c.startElement, c.startConnector, c.endElement, c.endConnector) for c in ssd.system.connections}
-    assert ("observer", "iq_ref", "plant", "iq_ref") in links and len(links) == 8
+    assert ("observer", "iq_ref", "plant", "iq_ref") in links and len(links) == 11
     values = {p.name: (p.type, p.value) for b in comps["plant"].parameterBindings
               for s in b.parameterValues for p in s.parameters}
     assert values == {"M": ("Real", "13.65")}
@@ -124,7 +124,7 @@ def test_libcosim_runs_the_fig7d_package_as_our_jacobi_run(fig7d_ssp, tmp_path, 
     log_output_level(CosimLogLevel.ERROR)
     execution = CosimExecution.from_ssp_file(str(fig7d_ssp))  # steps from the osp:StepSizeHint annotations
     index = {s.name.decode(): s.index for s in execution.slave_infos()}
-    assert set(index) == {"plant", "controller", "observer"}
+    assert set(index) == {"plant", "controller", "observer", "identifier"}
 
     def vr(unit, var):
         return ours.infos[unit].variables[var].vr

@@ -71,8 +71,8 @@ def test_a_case_gives_the_metrics_of_the_same_single_run(paper_sweep, tmp_path):
         run = run_scenario("fig7d-proposed", tmp_path / f"single{case}",
                            overrides=[f"plant.M={float(row['plant.M'])!r}", f"observer.w={float(row['observer.w'])!r}"])
         assert [row[m] for m in METRICS] == [run.metrics[m]["value"] for m in METRICS]  # bit for bit
-    # Fig. 7d itself (3M, w = 0.5) is the shipped case: 0.00443 mm*s^0.5 (docs/reproduction.md)
-    assert df[df.case == 5].iloc[0]["tracking_error_2norm"] == pytest.approx(4.43e-6, rel=5e-3)
+    # Fig. 7d itself (3M, w = 0.5) is the shipped case: 0.00298 mm*s^0.5 (docs/reproduction.md)
+    assert df[df.case == 5].iloc[0]["tracking_error_2norm"] == pytest.approx(2.978e-6, rel=5e-3)
     assert df.attrs["units"]["tracking_error_2norm"] == "m*s^0.5"
 
 

@@ -18,7 +18,7 @@ def test_api_example(tmp_path, fmu_dir):
     assert proc.returncode == 0, proc.stderr
     lines = proc.stdout.splitlines()
     assert lines[0].startswith("design: Kvp = 2.40724 A/V, mu_dr = 77.7944 rad/s, PI (reduced model) Kpp = 11.7447")
-    assert lines[1] == "scenario fig7d-proposed: 0.5 s, FMUs plant, controller, observer"
+    assert lines[1] == "scenario fig7d-proposed: 0.5 s, FMUs plant, controller, observer, identifier"
     norms = [float(m.group(1)) for m in map(re.compile(r"M = +[\d.]+ kg: tracking-error 2-norm ([\d.]+)").match,
                                             lines[2:5])]
     assert len(norms) == 3

@@ -58,10 +58,12 @@ def test_fig7_two_norms_of_schemes_b_and_c(report, case_id, published):
     assert metric(report, case_id, "tracking_error_2norm") == pytest.approx(published, rel=0.15)
 
 
-@pytest.mark.xfail(strict=True, reason="gap: the sampled identifier has no estimate during the feedforward's "
-                                       "first samples (report.md, docs/reproduction.md)")
-def test_fig7d_two_norm_reaches_the_papers_0p0016(report):
-    assert metric(report, "fig7d", "tracking_error_2norm") <= 1.25 * 0.0016e-3
+def test_fig7d_two_norm_at_1khz_is_at_most_0p0030(report):
+    """Issue 13's target for the digital drive: the identifier ahead of the controller (0.00298; 0.00443 with
+    the estimate one sample later, fig7d_late, whose loop is otherwise the same)."""
+    d, late = metric(report, "fig7d", "tracking_error_2norm"), metric(report, "fig7d_late", "tracking_error_2norm")
+    assert d <= 0.0030e-3
+    assert late == pytest.approx(4.433e-6, rel=1e-3) and d < 0.7 * late
 
 
 def test_fig7d_improves_on_b_and_c_and_gsc_matters(report):

@@ -17,7 +17,7 @@ AT_1MS = sorted(n for n, p in SHIPPED.items() if load_scenario(p).fmu("plant").s
 
 
 def test_every_shipped_scenario_but_one_steps_the_plant_at_1ms():
-    assert len(SHIPPED) == 29  # with fig7d-two-mass (whose plant also steps at 1 ms)
+    assert len(SHIPPED) == 30  # with fig7d-two-mass (whose plant also steps at 1 ms) and fig7d-proposed-late-estimate
     assert sorted(set(SHIPPED) - set(AT_1MS)) == ["fig3a-current-30kHz"]
     assert load_scenario(SHIPPED["fig3a-current-30kHz"]).fmu("plant").step == Fraction(1, 30000)
 

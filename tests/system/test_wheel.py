@@ -15,6 +15,9 @@ from pathlib import Path
 
 import pytest
 
+from lpmsm.fmus import build as fmu_build
+from lpmsm.paper.plugin import SCENARIO_DIR
+
 REPO = Path(__file__).resolve().parents[2]
 
 
@@ -39,6 +42,11 @@ def installed(tmp_path_factory):
     return bin_dir, site, env
 
 
+def _fmu_files(fmi_version: int) -> list[str]:
+    """File names of every built-in FMU of one FMI version, sorted."""
+    return sorted(fmu_build.fmu_path(name, ".").name for name in fmu_build.names(fmi_version))
+
+
 def _empty_dir(tmp_path: Path, name: str) -> Path:
     d = tmp_path / name
     d.mkdir()
@@ -60,16 +68,15 @@ def test_report_from_an_empty_directory(installed, tmp_path):
     bin_dir, site, env = installed
     work = _empty_dir(tmp_path, "work")
     proc = _run([bin_dir / "lpmsm", "report"], cwd=work, env=env)
-    assert "report written to report/report.md (27 cases" in proc.stdout
+    assert "report written to report/report.md (28 cases" in proc.stdout
     assert [p.name for p in work.iterdir()] == ["report"]
     assert (work / "report" / "report.md").read_text().startswith("# lpmsm-cosim against Su & Liaw (2006)")
     cache = Path(env["HOME"]) / ".cache" / "lpmsm-cosim" / "fmus"
-    assert sorted(p.name for p in cache.glob("*.fmu")) == ["DisturbanceObserver.fmu", "LpmsmPlant.fmu",
-                                                          "LpmsmTwoMassPlant.fmu", "TwoDofController.fmu"]
+    assert sorted(p.name for p in cache.glob("*.fmu")) == _fmu_files(2)
     assert not list(site.rglob("*.fmu"))
 
     # a shipped scenario by name, from another empty directory: the same results as in the report
-    # (whose 27 cases are the other shipped scenarios, run from site-packages)
+    # (whose 28 cases are the other shipped scenarios, run from site-packages)
     other = _empty_dir(tmp_path, "other")
     _run([bin_dir / "lpmsm", "run", "fig7d-proposed", "--out", "r", "--quiet"], cwd=other, env=env)
     for name in ("metrics.json", "signals.csv"):
@@ -83,14 +90,13 @@ def test_commands_from_an_empty_directory(installed, tmp_path):
     bin_dir, _, env = installed
     work = _empty_dir(tmp_path, "work")
     listed = _run([bin_dir / "lpmsm", "scenarios"], cwd=work, env=env).stdout.splitlines()
-    assert len(listed) == 29 and any(line.startswith("fig7d-proposed ") for line in listed)
+    assert len(listed) == len(list(SCENARIO_DIR.glob("*.yaml"))) and any(line.startswith("fig7d-proposed ") for line in listed)
     checked = _run([bin_dir / "lpmsm", "check", "fig3a-deadtime-2ms"], cwd=work, env=env).stdout
     assert "fig3a-deadtime-2ms.yaml: ok (fig3a-deadtime-2ms)" in checked
     design = json.loads(_run([bin_dir / "lpmsm", "design", "--json"], cwd=work, env=env).stdout)
     assert design["Kvp"] == pytest.approx(2.40724, abs=1e-5)
     built = _run([bin_dir / "lpmsm", "build", "--out", "fmus"], cwd=work, env=env).stdout
-    assert sorted(p.name for p in (work / "fmus").glob("*.fmu")) == ["DisturbanceObserver.fmu", "LpmsmPlant.fmu",
-                                                                   "LpmsmTwoMassPlant.fmu", "TwoDofController.fmu"]
+    assert sorted(p.name for p in (work / "fmus").glob("*.fmu")) == _fmu_files(2)
     assert "fmus/LpmsmPlant.fmu" in built
     env_dir = dict(env, LPMSM_FMU_DIR=str(tmp_path / "via-env"))
     _run([bin_dir / "lpmsm", "run", "fig3a-nominal-step", "--out", "r", "--quiet"], cwd=work, env=env_dir)
@@ -126,5 +132,4 @@ def test_ssp_and_fmi3_from_an_empty_directory(installed, tmp_path):
     for name in ("signals.csv", "metrics.json"):
         assert (work / "from-ssp" / name).read_bytes() == (work / "from-yaml" / name).read_bytes()
     _run([bin_dir / "lpmsm", "build", "--fmi", "3", "--out", "fmus3"], cwd=work, env=env)
-    assert sorted(p.name for p in (work / "fmus3").glob("*.fmu")) == ["DisturbanceObserver3.fmu", "LpmsmPlant3.fmu",
-                                                                    "TwoDofController3.fmu"]
+    assert sorted(p.name for p in (work / "fmus3").glob("*.fmu")) == _fmu_files(3)

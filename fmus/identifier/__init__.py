@@ -1,0 +1,1 @@
+"""The ``ParameterIdentifier`` FMU: the observer's identifier run ahead of the controller within the sample."""

@@ -1,0 +1,102 @@
+"""pythonfmu slave ``ParameterIdentifier``: the identifier of eq. (39)-(41), ahead of the controller.
+
+The mathematics is ``ParameterIdentifier`` of the observer's model module, shipped in this FMU as
+``lpmsm_identifier_observer_model`` (beside ``lpmsm_identifier_observer_paper_values``); the step guard
+is ``SampledSlave`` of ``lpmsm_identifier_slave``, this FMU's copy of ``fmus/lpmsm_slave_common.py``.
+
+Timing contract: ``do_step(t, h)`` takes the measurements ``v, x`` at ``t`` and ``iq_ref``, the total
+command of the sample before ``t`` (the observer's output held over ``[t - h, t]``), and holds the
+estimates from the sample at ``t`` over ``[t, t + h]``.  Run it first in a Gauss-Seidel order
+(identifier -> controller -> observer -> plant): it reads the observer's command before the observer
+steps, and the controller uses the estimate in the same sample, with no algebraic loop.  ``h`` must be
+``Ts``: with more samples per step the commands between them would be unknown, so another step is
+refused with a logged reason and fmi2Discard.
+"""
+from __future__ import annotations
+
+import math
+
+try:  # inside a package: the project's lpmsm.fmus.identifier
+    from .. import lpmsm_slave_common as slave
+    from ..observer.lpmsm_observer_model import ObserverParams
+    from ..observer.lpmsm_observer_model import ParameterIdentifier as IdentifierModel
+except ImportError:  # the FMI 2.0 FMU: top-level modules
+    import lpmsm_identifier_slave as slave  # fmus/lpmsm_slave_common.py, shipped under this FMU's own name
+    from lpmsm_identifier_observer_model import ObserverParams
+    from lpmsm_identifier_observer_model import ParameterIdentifier as IdentifierModel
+
+Boolean, DefaultExperiment, Integer, Real = slave.Boolean, slave.DefaultExperiment, slave.Integer, slave.Real
+Causality, Initial, Variability = slave.Causality, slave.Initial, slave.Variability
+
+_FIXED = Variability.fixed
+
+#: (name, FMI type, description, variability) of every parameter, in ObserverParams' units.
+_PARAMETERS = (
+    ("M", Real, "nominal moving mass of the inverse model [kg] (as the observer's)", _FIXED),
+    ("D", Real, "nominal viscous damping of the inverse model [kg/s] (as the observer's)", _FIXED),
+    ("Kt", Real, "nominal force constant [N/A]", _FIXED),
+    ("tau", Real, "time constant of the realizable differentiator and of G_sc [s]", _FIXED),
+    ("Ts", Real, "sample period [s]; every communication step must equal it", _FIXED),
+    ("use_gsc", Boolean, "signal conditioning G_sc(s) = 1/(1+tau s) on the command (false: G_sc = 1)", _FIXED),
+    ("identify", Integer, "0 = off (estimates 0), 1 = mass (eq. 41), 2 = mass and damping (eq. 39-40)", _FIXED),
+    ("p0_M", Real, "initial RLS covariance of the mass estimate [(s/m)^2]", _FIXED),
+    ("p0_D", Real, "initial RLS covariance of the damping estimate [1/m^2]", _FIXED),
+    ("lam", Real, "RLS forgetting factor per updating sample [1], in (0, 1]", _FIXED),
+    ("excitation", Real, "velocity threshold [m/s]: estimates are held while |v| <= excitation",
+     Variability.tunable),
+    ("hold_correction", Boolean, "correct the trapezoidal integral of the command for the plant's zero-order "
+     "hold, y -= Kt*Ts/2*iq_ref", _FIXED),
+    ("gsc_delay", Integer, "known dead time of the drive [samples], in G_sc = z^-n/(1+tau s) (0 = none)", _FIXED),
+)
+_CASTS = {Real: float, Integer: int, Boolean: bool}
+
+
+class ParameterIdentifier(slave.SampledSlave):
+    """RLS identifier of the mass and damping change from the integrated observer equation, run ahead of the controller."""
+
+    author = "lpmsm-cosim project"
+    version = "1.0.0"
+    description = ("Su & Liaw (2006) parameter identifier (eq. 38-41) as its own step at the start of the sample: "
+                   "from v, x of this sample and the commands before it, the estimate reaches the adapted "
+                   "feedforward in the same sample. Tustin at Ts; SI units.")
+    default_experiment = DefaultExperiment(start_time=0.0, stop_time=0.5, step_size=1e-3)
+    model_class = IdentifierModel
+    input_names = ("iq_ref", "v", "x")  # the order of the model's step arguments
+
+    def __init__(self, **kwargs):
+        super().__init__(**kwargs)
+        defaults = ObserverParams()
+        for name, *_ in _PARAMETERS:
+            setattr(self, name, getattr(defaults, name))
+        self.iq_ref = 0.0
+        self.v = 0.0
+        self.x = 0.0
+        self.dM_hat = 0.0
+        self.dD_hat = 0.0
+
+        inp = dict(causality=Causality.input, variability=Variability.continuous)
+        self.register_variable(Real("iq_ref", description="total current command of the previous sample [A] "
+                                    "(connect observer.iq_ref and step this FMU before the observer)", **inp))
+        self.register_variable(Real("v", description="measured velocity [m/s]", **inp))
+        self.register_variable(Real("x", description="measured position [m]", **inp))
+        out = dict(causality=Causality.output, variability=Variability.discrete, initial=Initial.exact)
+        self.register_variable(Real("dM_hat", description="identified mass change [kg]", **out))
+        self.register_variable(Real("dD_hat", description="identified damping change [kg/s]", **out))
+        for name, kind, text, variability in _PARAMETERS:
+            self.register_variable(kind(name, description=text, causality=Causality.parameter,
+                                        variability=variability))
+
+    def _params(self) -> ObserverParams:
+        return ObserverParams(**{name: _CASTS[kind](getattr(self, name)) for name, kind, *_ in _PARAMETERS})
+
+    def _publish(self, u: tuple, *, commit: bool) -> str | None:
+        """Set the estimates of the sample with inputs ``u``; return a reason when refused."""
+        y = self._model.step(*u, commit=commit)
+        if not all(map(math.isfinite, y)):
+            return f"non-finite output (dM_hat, dD_hat) = {y!r}"
+        self.dM_hat, self.dD_hat = y
+        return None
+
+    def _samples(self, n: int) -> str | None:
+        return (f"communication step of {n} samples: the identifier takes the command of the previous sample "
+                f"as its input, so every step must be one sample Ts={self._model.params.Ts!r} s")
