@@ -14,7 +14,9 @@ Each case of :data:`lpmsm.paper.cases.CASES` is run with
   schemes, the w trade-off): a section of ``report.md``, ``studies`` in ``report.json``,
   ``fig6.png``, ``robustness.png``, ``w-tradeoff.png`` and ``studies/NAME/`` per sweep;
 * the rate study (issue 13: the controller and observer at 1 to 20 kHz, the plant's current loop PI or
-  ideal), ``rates`` under ``studies`` in ``report.json`` and ``rates.png``.
+  ideal), ``rates`` under ``studies`` in ``report.json`` and ``rates.png``;
+* where the paper's 48.7 deg phase margin is (:mod:`lpmsm.paper.study_margins`, every loop-breaking point,
+  both readings of Fig. 2, continuous and sampled), ``phase_margin`` under ``studies``.
 """
 from __future__ import annotations
 
@@ -254,4 +256,8 @@ def build_report(out: Path | str = "report", *, fmu_dir: Path | str | None = Non
     rate_lines, rate_data = study.write_rate_study(out, rate_frames, mode=studies, plots=plots)
     if rate_data:
         lines, data = [*lines, *rate_lines], {**data, "rates": rate_data}
+    from lpmsm.paper import study_margins
+
+    margin_lines, margin_data = study_margins.margin_section()
+    lines, data = [*lines, *margin_lines], {**data, "phase_margin": margin_data}
     return write_report(out, results, plots=plots, studies=(lines, data))

@@ -199,7 +199,7 @@ def write_studies(out: Path, frames: dict[str, pd.DataFrame], *, mode: str = "re
 #: The rate study (issue 13, section 1: :mod:`lpmsm.paper.study_rates`), run by the report after the three
 #: studies above: its reduced grid keeps the rates :data:`lpmsm.paper.study_rates.REDUCED_RATES` (1, 5 and
 #: 20 kHz) and leaves out Fig. 8, which publishes no value (``--studies full``: every sweep, every rate).
-RATE_REDUCED_SWEEPS = ("rate-fig3a", "rate-fig3b", "rate-fig7", "rate-fig11")
+RATE_REDUCED_SWEEPS = ("rate-fig3a", "rate-fig3b", "rate-fig7", "rate-fig7-known-mass", "rate-fig11")
 
 
 def reduced_rate_sweep(name: str, out_dir: Path) -> Path:
@@ -234,7 +234,8 @@ def write_rate_study(out: Path, frames: dict[str, pd.DataFrame], *, mode: str = 
     lines = _section(f"At what rate were the paper's simulations made? ({sum(len(f) for f in frames.values())} cases)",
                      "rates",
                      f"Issue 13, section 1, run on {how}; in full: `lpmsm sweep rate-fig3a` (and rate-fig3b, "
-                     "rate-fig7, rate-fig8, rate-fig11). The controller and the observer are sampled at the rate "
+                     "rate-fig7, rate-fig7-known-mass, rate-fig8, rate-fig11). The controller, the observer and the "
+                     "identifier are sampled at the rate "
                      "shown (`scenarios/parts/rate-*.yaml`), the plant keeps its 30 kHz PI current loop ('PI 30 "
                      "kHz') or follows the command at once ('ideal', `scenarios/parts/ideal-current-loop.yaml`: "
                      "what a continuous-time simulation of the block diagram amounts to). Two readings are kept: "

@@ -25,9 +25,11 @@ __all__ = ["SWEEPS", "FIGURE_OF", "RATE_KEYS", "REDUCED_RATES", "LOOPS", "tidy",
            "figure_verdicts", "table_lines", "verdict_lines", "reduce_rates", "plot_rates"]
 
 #: The shipped sweeps this module reads, one per simulated figure, and the figure each one is.
-SWEEPS = ("rate-fig3a", "rate-fig3b", "rate-fig7", "rate-fig8", "rate-fig11")
-FIGURE_OF = {"rate-fig3a": "Fig. 3a", "rate-fig3b": "Fig. 3b", "rate-fig7": "Fig. 7", "rate-fig8": "Fig. 8",
-             "rate-fig11": "Fig. 11"}
+SWEEPS = ("rate-fig3a", "rate-fig3b", "rate-fig7", "rate-fig7-known-mass", "rate-fig8", "rate-fig11")
+FIGURE_OF = {"rate-fig3a": "Fig. 3a", "rate-fig3b": "Fig. 3b", "rate-fig7": "Fig. 7", "rate-fig7-known-mass": "Fig. 7, dM known in advance",
+             "rate-fig8": "Fig. 8", "rate-fig11": "Fig. 11"}
+#: Suffix of a rate sweep of scheme d with the mass change known from t = 0 (case ``<fig>d_oracle``).
+KNOWN_MASS = "-known-mass"
 #: The keys of the rate factor (one zip), and the rates [kHz] the report's reduced grid keeps of it.
 RATE_KEYS = ("controller.Ts", "observer.Ts", "identifier.Ts", "fmus/controller/step", "fmus/observer/step",
              "fmus/identifier/step", "fmus/plant/step", "record/interval")
@@ -47,6 +49,8 @@ _NOT_METRICS = {"case", "case_hash", "status", "error", "wall_time_s", "worker",
 def _case_id(sweep: str, row) -> str:
     """The report's case id of one row of sweep ``sweep`` (the scheme from the observer's settings)."""
     fig = sweep.removeprefix("rate-")
+    if fig.endswith(KNOWN_MASS):
+        return f"{fig.removesuffix(KNOWN_MASS)}d_oracle"
     if fig in ("fig3a", "fig3b"):
         return fig
     if float(row["observer.w"]) == 0.0:

@@ -18,7 +18,9 @@
 # (tests/system/test_shipped_rates.py), at a thirtieth of the FMI calls.
 # fig3a-current-30kHz.yaml steps it at 1/30000 s to record the current inside the sample.
 #
-# As the base: nominal mass, 2DOF controller only (w = 0, identifier off), no command.
+# As the base: nominal mass, 2DOF controller only (w = 0, identifier off), no command.  The proposed
+# scheme (parts/proposed.yaml) adds a fourth FMU, the identifier, first in the order, and feeds the
+# controller's dM_hat, dD_hat from it in the same sample.
 name: base-closed-loop
 description: closed loop at nominal mass, 2DOF controller only, no command
 stop_time: 0.3

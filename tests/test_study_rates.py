@@ -107,15 +107,15 @@ def test_a_rate_part_runs_a_real_case_at_its_rate(tmp_path, fmu_dir):
     """Fig. 7d, 20 ms: the 1 kHz part is the shipped case bit for bit; the 10 kHz part steps and records at
     0.1 ms, and with the ideal current loop the plant's current is the command."""
     base = run_scenario(_with_rate(tmp_path), tmp_path / "base", fmu_dir=fmu_dir)
-    one = run_scenario(_with_rate(tmp_path, "rate-1kHz"), tmp_path / "one", fmu_dir=fmu_dir)
+    one = run_scenario(_with_rate(tmp_path, "rate-1kHz-proposed"), tmp_path / "one", fmu_dir=fmu_dir)
     assert ({k: repr(m["value"]) for k, m in one.metrics.items()}
             == {k: repr(m["value"]) for k, m in base.metrics.items()})
-    fast = run_scenario(_with_rate(tmp_path, "rate-10kHz"), tmp_path / "fast", fmu_dir=fmu_dir)
+    fast = run_scenario(_with_rate(tmp_path, "rate-10kHz-proposed"), tmp_path / "fast", fmu_dir=fmu_dir)
     r = load_result(fast.out_dir)
     t = np.asarray(r.time)
     assert len(t) == 201 and np.allclose(np.diff(t), 1e-4)
     assert math.isfinite(fast.metrics["tracking_error_2norm"]["value"])
     assert fast.metrics["tracking_error_2norm"]["value"] < base.metrics["tracking_error_2norm"]["value"]
-    ideal = load_result(run_scenario(_with_rate(tmp_path, "rate-10kHz", "ideal-current-loop"), tmp_path / "ideal",
+    ideal = load_result(run_scenario(_with_rate(tmp_path, "rate-10kHz-proposed", "ideal-current-loop"), tmp_path / "ideal",
                                      fmu_dir=fmu_dir).out_dir)
     assert np.allclose(np.asarray(ideal["plant.iq"]), np.asarray(ideal["plant.iq_ref"]), atol=1e-12)

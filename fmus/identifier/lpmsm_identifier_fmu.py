@@ -18,36 +18,27 @@ import math
 
 try:  # inside a package: the project's lpmsm.fmus.identifier
     from .. import lpmsm_slave_common as slave
-    from ..observer.lpmsm_observer_model import ObserverParams
+    from ..observer.lpmsm_observer_model import IDENTIFIER_PARAMETERS, PARAMETERS, ObserverParams
     from ..observer.lpmsm_observer_model import ParameterIdentifier as IdentifierModel
 except ImportError:  # the FMI 2.0 FMU: top-level modules
     import lpmsm_identifier_slave as slave  # fmus/lpmsm_slave_common.py, shipped under this FMU's own name
-    from lpmsm_identifier_observer_model import ObserverParams
+    from lpmsm_identifier_observer_model import IDENTIFIER_PARAMETERS, PARAMETERS, ObserverParams
     from lpmsm_identifier_observer_model import ParameterIdentifier as IdentifierModel
 
 Boolean, DefaultExperiment, Integer, Real = slave.Boolean, slave.DefaultExperiment, slave.Integer, slave.Real
 Causality, Initial, Variability = slave.Causality, slave.Initial, slave.Variability
 
-_FIXED = Variability.fixed
-
-#: (name, FMI type, description, variability) of every parameter, in ObserverParams' units.
-_PARAMETERS = (
-    ("M", Real, "nominal moving mass of the inverse model [kg] (as the observer's)", _FIXED),
-    ("D", Real, "nominal viscous damping of the inverse model [kg/s] (as the observer's)", _FIXED),
-    ("Kt", Real, "nominal force constant [N/A]", _FIXED),
-    ("tau", Real, "time constant of the realizable differentiator and of G_sc [s]", _FIXED),
-    ("Ts", Real, "sample period [s]; every communication step must equal it", _FIXED),
-    ("use_gsc", Boolean, "signal conditioning G_sc(s) = 1/(1+tau s) on the command (false: G_sc = 1)", _FIXED),
-    ("identify", Integer, "0 = off (estimates 0), 1 = mass (eq. 41), 2 = mass and damping (eq. 39-40)", _FIXED),
-    ("p0_M", Real, "initial RLS covariance of the mass estimate [(s/m)^2]", _FIXED),
-    ("p0_D", Real, "initial RLS covariance of the damping estimate [1/m^2]", _FIXED),
-    ("lam", Real, "RLS forgetting factor per updating sample [1], in (0, 1]", _FIXED),
-    ("excitation", Real, "velocity threshold [m/s]: estimates are held while |v| <= excitation",
-     Variability.tunable),
-    ("hold_correction", Boolean, "correct the trapezoidal integral of the command for the plant's zero-order "
-     "hold, y -= Kt*Ts/2*iq_ref", _FIXED),
-    ("gsc_delay", Integer, "known dead time of the drive [samples], in G_sc = z^-n/(1+tau s) (0 = none)", _FIXED),
-)
+#: The observer's wording where this FMU's meaning differs (no w(s), one sample per step, identify 0).
+_OWN_TEXT = {
+    "tau": "time constant of the realizable differentiator and of G_sc [s]",
+    "Ts": "sample period [s]; every communication step must equal it",
+    "use_gsc": "signal conditioning G_sc(s) = 1/(1+tau s) on the command (false: G_sc = 1)",
+    "identify": "0 = off (estimates 0), 1 = mass (eq. 41), 2 = mass and damping (eq. 39-40)",
+}
+_TYPES = {"Real": Real, "Integer": Integer, "Boolean": Boolean}
+#: (name, FMI type, description, variability) of every parameter: the observer's of IDENTIFIER_PARAMETERS.
+_PARAMETERS = tuple((name, _TYPES[kind], _OWN_TEXT.get(name, text), Variability.tunable if tunable else
+                     Variability.fixed) for name, kind, text, tunable in PARAMETERS if name in IDENTIFIER_PARAMETERS)
 _CASTS = {Real: float, Integer: int, Boolean: bool}
 
 

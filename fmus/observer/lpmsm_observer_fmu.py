@@ -22,11 +22,11 @@ import math
 try:  # inside a package: the FMI 3.0 build (lpmsm_observer3_fmu.py), or the project's lpmsm.fmus.observer
     from .. import lpmsm_slave_common as slave
     from .lpmsm_observer_model import DisturbanceObserver as ObserverModel
-    from .lpmsm_observer_model import ObserverParams
+    from .lpmsm_observer_model import PARAMETERS, ObserverParams
 except ImportError:  # the FMI 2.0 FMU: top-level modules
     import lpmsm_observer_slave as slave  # fmus/lpmsm_slave_common.py, shipped under this FMU's own name
     from lpmsm_observer_model import DisturbanceObserver as ObserverModel
-    from lpmsm_observer_model import ObserverParams
+    from lpmsm_observer_model import PARAMETERS, ObserverParams
 
 # FMI 2.0 or 3.0 (pythonfmu or pythonfmu3), as the slave module imported them (slave.FMI_VERSION)
 Boolean, DefaultExperiment, Integer, Real = slave.Boolean, slave.DefaultExperiment, slave.Integer, slave.Real
@@ -35,29 +35,9 @@ Causality, Initial, Variability = slave.Causality, slave.Initial, slave.Variabil
 _TUNABLE = Variability.tunable
 _FIXED = Variability.fixed
 
-#: (name, FMI type, description, variability) of every parameter, in ObserverParams' units.
-_PARAMETERS = (
-    ("M", Real, "nominal moving mass of the inverse model [kg]", _FIXED),
-    ("D", Real, "nominal viscous damping of the inverse model [kg/s]", _FIXED),
-    ("Kt", Real, "nominal force constant [N/A]", _FIXED),
-    ("tau", Real, "time constant of the realizable differentiator s/(1+tau s), of G_sc and of w(s) [s]", _FIXED),
-    ("w", Real, "compensation weight w of w(s) = w/(1+tau s) [1], in [0, 1]", _TUNABLE),
-    ("Ts", Real, "sample period [s]; every communication step is a whole multiple of it", _FIXED),
-    ("use_gsc", Boolean, "signal conditioning G_sc(s) = 1/(1+tau s) on (false: G_sc = 1 everywhere)", _FIXED),
-    ("gsc_placement", Integer, "where G_sc acts: 0 = observer command branch (compensation and identifier, "
-     "eq. 38), 1 = identifier signal only", _FIXED),
-    ("identify", Integer, "parameter identifier: 0 = off, 1 = mass (eq. 41), 2 = mass and damping (eq. 39-40)",
-     _FIXED),
-    ("p0_M", Real, "initial RLS covariance of the mass estimate [(s/m)^2]", _FIXED),
-    ("p0_D", Real, "initial RLS covariance of the damping estimate [1/m^2]", _FIXED),
-    ("lam", Real, "RLS forgetting factor per updating sample [1], in (0, 1]", _FIXED),
-    ("excitation", Real, "velocity threshold [m/s]: estimates are held while |v| <= excitation", _TUNABLE),
-    ("i_max", Real, "current limit on the total command iq_ref [A] (inverter peak 7.5 A)", _TUNABLE),
-    ("hold_correction", Boolean, "identifier: correct the trapezoidal integral of the command for the plant's "
-     "zero-order hold, y -= Kt*Ts/2*iq_ref", _FIXED),
-    ("gsc_delay", Integer, "known dead time of the drive [samples], included in G_sc = z^-n/(1+tau s) "
-     "wherever G_sc acts (0 = none)", _FIXED),
-)
+#: (name, FMI type, description, variability) of every parameter (the table is the model's, PARAMETERS).
+_TYPES = {"Real": Real, "Integer": Integer, "Boolean": Boolean}
+_PARAMETERS = tuple((name, _TYPES[kind], text, _TUNABLE if tunable else _FIXED) for name, kind, text, tunable in PARAMETERS)
 _CASTS = {Real: float, Integer: int, Boolean: bool}
 
 

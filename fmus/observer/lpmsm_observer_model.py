@@ -97,8 +97,37 @@ except ImportError:  # inside an FMU: fmus/lpmsm_paper_values.py, shipped under 
 
     paper = importlib.import_module(__name__.removesuffix("_model") + "_paper_values")
 
-__all__ = ["ObserverParams", "DisturbanceObserver", "ParameterIdentifier", "IDENTIFY_OFF", "IDENTIFY_MASS",
+__all__ = ["ObserverParams", "DisturbanceObserver", "ParameterIdentifier", "PARAMETERS", "IDENTIFIER_PARAMETERS",
+           "IDENTIFY_OFF", "IDENTIFY_MASS",
            "IDENTIFY_MASS_AND_DAMPING"]
+
+#: (name, FMI type, description, tunable) of every parameter of :class:`ObserverParams`, in its units: the
+#: observer FMU declares them all, the identifier FMU those of :data:`IDENTIFIER_PARAMETERS`.
+PARAMETERS = (
+    ("M", "Real", "nominal moving mass of the inverse model [kg]", False),
+    ("D", "Real", "nominal viscous damping of the inverse model [kg/s]", False),
+    ("Kt", "Real", "nominal force constant [N/A]", False),
+    ("tau", "Real", "time constant of the realizable differentiator s/(1+tau s), of G_sc and of w(s) [s]", False),
+    ("w", "Real", "compensation weight w of w(s) = w/(1+tau s) [1], in [0, 1]", True),
+    ("Ts", "Real", "sample period [s]; every communication step is a whole multiple of it", False),
+    ("use_gsc", "Boolean", "signal conditioning G_sc(s) = 1/(1+tau s) on (false: G_sc = 1 everywhere)", False),
+    ("gsc_placement", "Integer", "where G_sc acts: 0 = observer command branch (compensation and identifier, "
+     "eq. 38), 1 = identifier signal only", False),
+    ("identify", "Integer", "parameter identifier: 0 = off, 1 = mass (eq. 41), 2 = mass and damping (eq. 39-40)",
+     False),
+    ("p0_M", "Real", "initial RLS covariance of the mass estimate [(s/m)^2]", False),
+    ("p0_D", "Real", "initial RLS covariance of the damping estimate [1/m^2]", False),
+    ("lam", "Real", "RLS forgetting factor per updating sample [1], in (0, 1]", False),
+    ("excitation", "Real", "velocity threshold [m/s]: estimates are held while |v| <= excitation", True),
+    ("i_max", "Real", "current limit on the total command iq_ref [A] (inverter peak 7.5 A)", True),
+    ("hold_correction", "Boolean", "identifier: correct the trapezoidal integral of the command for the plant's "
+     "zero-order hold, y -= Kt*Ts/2*iq_ref", False),
+    ("gsc_delay", "Integer", "known dead time of the drive [samples], included in G_sc = z^-n/(1+tau s) "
+     "wherever G_sc acts (0 = none)", False),
+)
+#: The parameters the identifier uses (``ParameterIdentifier``; the other fields keep their defaults).
+IDENTIFIER_PARAMETERS = ("M", "D", "Kt", "tau", "Ts", "use_gsc", "identify", "p0_M", "p0_D", "lam", "excitation",
+                         "hold_correction", "gsc_delay")
 
 IDENTIFY_OFF = 0
 IDENTIFY_MASS = 1

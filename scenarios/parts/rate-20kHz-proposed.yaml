@@ -1,0 +1,8 @@
+# parts/rate-20kHz.yaml for a case of the proposed scheme (parts/proposed.yaml): the identifier FMU sampled at
+# the same 20 kHz (it takes one sample per step and the command of the previous sample, so it must run at
+# the observer's rate).  E.g. include: [fig7d-proposed.yaml, parts/rate-20kHz-proposed.yaml].
+include: rate-20kHz.yaml
+fmus:
+  identifier:
+    step: 1/20000
+    start: {Ts: 0.00005}
