@@ -140,14 +140,20 @@ CASES: tuple[Case, ...] = (
         "tracking_error_2norm": Published(value=0.0028e-3, source="Sec. IV-C"),
         "dM_hat_0.1s": Published(value=9.1, source="true dM; Fig. 7b curve b shows a slight error",
                                  kind="specified"),
-    }, notes={"tracking_error_2norm": _NORM_D_NOTE}),
+    }, notes={"tracking_error_2norm": "not reproduced in any reading of the rate study (0.0053 to 0.0156 from 1 to "
+                                      "20 kHz, either current loop; docs/studies.md): with G_sc = 1 the new command "
+                                      "stays in the identifier's equation, the estimate overshoots in the first "
+                                      "milliseconds while the feedforward is largest, and faster sampling makes the "
+                                      "overshoot larger. The paper's ordering (worse than with G_sc) holds."}),
     Case(id="fig7c_gsc_branch", scenario="fig7c-robust-gsc-branch.yaml", label="c, G_sc on command branch",
          paper={"tracking_error_2norm": Published(value=0.0141e-3, source="Sec. IV-C (scheme c)")},
          notes={"tracking_error_2norm": "the alternative reading of Fig. 2 (G_sc also filters the "
                                         "compensation's command branch) weakens the compensation."}),
     Case(id="fig7d_gsc_branch", scenario="fig7d-proposed-gsc-branch.yaml", label="d, G_sc on command branch",
          paper={"tracking_error_2norm": Published(value=0.0016e-3, source="Sec. IV-C (scheme d)")},
-         notes={"tracking_error_2norm": _NORM_D_NOTE}),
+         notes={"tracking_error_2norm": "the alternative reading of Fig. 2: G_sc in the compensation loop weakens "
+                                        "the compensation (scheme c +18.5 %), and the proposed scheme with it; "
+                                        "the shipped reading (fig7d) is the one that reproduces the 2-norms."}),
     Case(id="fig7d_oracle", scenario="fig7d-proposed-oracle.yaml", label="d, dM known from t = 0", paper={
         "tracking_error_2norm": Published(value=0.0016e-3, source="Sec. IV-C (scheme d)"),
         "peak_current_command": Published(value=_IQ34, source="eq. (34)", kind="formula"),

@@ -115,3 +115,27 @@ def test_the_proposed_scheme_on_a_plant_with_a_resonance(report):
     assert r["tracking_error_2norm"]["rigid"] == data["fig7d"]["metrics"]["tracking_error_2norm"]["value"]
     assert r["tracking_error_2norm"]["rigid"] < r["tracking_error_2norm"]["two_mass"] < 0.0314e-3
     assert r["peak_current_command"]["two_mass"] < r["peak_current_command"]["rigid"]
+
+
+@pytest.fixture(scope="module")
+def near_continuous(tmp_path_factory, fmu_dir):
+    """Figs. 7b, c, d in the near-continuous reading (20 kHz, ideal current loop): the paper's own condition
+    (docs/studies.md, rate study)."""
+    from lpmsm.orchestrator.runner import run_scenario
+    from lpmsm.paper.plugin import SCENARIO_DIR
+
+    out = tmp_path_factory.mktemp("near-continuous")
+    norms = {}
+    for case, scenario, rate in (("fig7b", "fig7b-2dofc", "rate-20kHz"), ("fig7c", "fig7c-robust", "rate-20kHz"),
+                                 ("fig7d", "fig7d-proposed", "rate-20kHz-proposed")):
+        path = out / f"{case}.yaml"
+        path.write_text(f"include: [{SCENARIO_DIR / scenario}.yaml, {SCENARIO_DIR}/parts/{rate}.yaml, "
+                        f"{SCENARIO_DIR}/parts/ideal-current-loop.yaml]\nname: {case}-near-continuous\n")
+        norms[case] = run_scenario(path, out / case, fmu_dir=fmu_dir).metrics["tracking_error_2norm"]["value"]
+    return norms
+
+
+def test_near_continuously_fig7d_is_at_most_0p0016_and_7b_7c_within_3_percent(near_continuous):
+    assert near_continuous["fig7d"] <= 0.0016e-3                    # 0.001539
+    assert near_continuous["fig7b"] == pytest.approx(0.0314e-3, rel=0.03)   # 0.03146
+    assert near_continuous["fig7c"] == pytest.approx(0.0141e-3, rel=0.03)   # 0.01412
