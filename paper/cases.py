@@ -159,9 +159,12 @@ CASES: tuple[Case, ...] = (
         "peak_current_command": Published(value=_IQ34, source="eq. (34)", kind="formula"),
     }, notes={
         "tracking_error_2norm": "with dM known from t = 0 what remains is the current loop (bandwidth "
-                                "5000 rad/s) and the Tustin feedforward acting on a zero-order-hold plant.",
-        "peak_current_command": "M_eq = M + (1 - w) dM carries half of dM in the feedforward; the "
-                                "compensation w(s) eps_d adds the rest with the lag of its filters.",
+                                "5000 rad/s) and the Tustin feedforward acting on a zero-order-hold plant: "
+                                "0.00075 near-continuously (rate-fig7-known-mass, docs/studies.md).",
+        "peak_current_command": "eq. (34) needs the full 13.65 kg in the feedforward (the 2DOFC with "
+                                "controller.M = 13.65 gives 2.236 A at 1 kHz and 2.326 A near-continuously); the "
+                                "proposed feedforward carries M_eq = M + (1 - w) dM = 9.1 kg and the compensation "
+                                "w(s) eps_d adds the rest with the lag of its filters (1.86 A near-continuously).",
     }),
     Case(id="fig7d_late", scenario="fig7d-proposed-late-estimate.yaml",
          label="d, estimate one sample later (observer's identifier)", paper={

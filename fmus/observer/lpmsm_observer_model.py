@@ -486,7 +486,8 @@ class ParameterIdentifier:
             if self._gsc:
                 sG = c0 * applied - ca1 * g
         x0 = x if self._first else self._x0
-        if hist:  # the command G_sc sees now, gsc_delay samples old (iq_prev is the newest)
+        if hist:  # G_sc sees iq_ref,k-n (n = gsc_delay); hist holds iq_ref,k-1-n .. iq_ref,k-2, oldest at _hpos,
+            # until iq_prev = iq_ref,k-1 is pushed below: iq_ref,k-n is the one after the oldest, or iq_prev if n = 1
             pos = (self._hpos + (0 if self._first else 1)) % len(hist)
             held = iq_prev if len(hist) == 1 and not self._first else hist[pos]
         else:
