@@ -148,6 +148,18 @@ BUILTIN: dict[str, FmuSource] = {
                 "lpmsm_two_mass_rigid_model": HERE / "plant" / "lpmsm_plant_model.py",
                 "lpmsm_two_mass_rigid_paper_values": HERE / "lpmsm_paper_values.py"},
     ),
+    # The detailed plant (docs/fmus.md, "The dq-frame plant"): a subclass of the rigid plant's slave, whose
+    # script, model, slave layer and paper values it ships under names of its own, so nothing is copied.
+    "dq_plant": FmuSource(
+        model="LpmsmDqPlant",
+        script=HERE / "plant" / "lpmsm_dq_plant_fmu.py",
+        project_files=(HERE / "plant" / "lpmsm_dq_plant_model.py", HERE / "plant" / "lpmsm_dq_plant_pwm.py"),
+        documentation=HERE / "plant" / "dq_documentation",
+        shared={"lpmsm_dq_rigid_fmu": HERE / "plant" / "lpmsm_plant_fmu.py",
+                "lpmsm_dq_rigid_model": HERE / "plant" / "lpmsm_plant_model.py",
+                "lpmsm_dq_rigid_slave": HERE / "lpmsm_slave_common.py",
+                "lpmsm_dq_rigid_paper_values": HERE / "lpmsm_paper_values.py"},
+    ),
 }
 
 #: The FMI 3.0 builds of the three (``lpmsm build --fmi 3``; scenarios: ``fmu: plant3`` ...), built with

@@ -38,3 +38,9 @@ def observer_fmu(fmu_dir) -> Path:
 def two_mass_plant_fmu(fmu_dir) -> Path:
     """Freshly built LpmsmTwoMassPlant.fmu (the example of a replacement plant)."""
     return fmu_build.ensure_built("two_mass_plant", fmu_dir)
+
+
+@pytest.fixture(scope="session")
+def dq_plant_fmu(fmu_dir) -> Path:
+    """Freshly built LpmsmDqPlant.fmu (the detailed plant: dq frame, inverter, cogging, friction)."""
+    return fmu_build.ensure_built("dq_plant", fmu_dir)

@@ -2,7 +2,7 @@
 
 The required and optional plant variables, and the metrics that read each, are derived here from the shipped
 files (scenarios merged with their includes, the sweeps' YAML); the table must list exactly those, with the
-causality and type of our LpmsmPlant, and the two-mass example must provide every one of them.
+causality and type of our LpmsmPlant, and the two-mass example and the dq plant must provide every one of them.
 """
 from __future__ import annotations
 
@@ -81,7 +81,7 @@ def test_every_metric_on_a_plant_signal_is_named_in_its_row():
             assert f"`{name}`" in rows[var]["used_by"], (var, name)
 
 
-@pytest.mark.parametrize("fmu_fixture", ["plant_fmu", "two_mass_plant_fmu"])
+@pytest.mark.parametrize("fmu_fixture", ["plant_fmu", "two_mass_plant_fmu", "dq_plant_fmu"])
 def test_our_plants_provide_the_contract_with_its_causality_and_type(request, fmu_fixture):
     variables = {v.name: v for v in read_model_description(str(request.getfixturevalue(fmu_fixture))).modelVariables}
     for name, row in _table().items():

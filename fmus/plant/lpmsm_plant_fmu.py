@@ -21,9 +21,14 @@ import math
 try:  # inside a package: the FMI 3.0 build (lpmsm_plant3_fmu.py), or the project's lpmsm.fmus.plant
     from . import lpmsm_plant_model as model
     from .. import lpmsm_slave_common as slave
-except ImportError:  # the FMI 2.0 FMU: top-level modules
-    import lpmsm_plant_model as model
-    import lpmsm_plant_slave as slave  # fmus/lpmsm_slave_common.py, shipped under this FMU's own name
+except ImportError:  # an FMI 2.0 FMU: top-level modules named after this one's own shipped name
+    import importlib
+
+    # lpmsm_plant_fmu -> lpmsm_plant_model, lpmsm_plant_slave (fmus/lpmsm_slave_common.py) in LpmsmPlant;
+    # LpmsmDqPlant ships this script as lpmsm_dq_rigid_fmu beside lpmsm_dq_rigid_model, lpmsm_dq_rigid_slave
+    _PREFIX = __name__.removesuffix("_fmu")
+    model = importlib.import_module(_PREFIX + "_model")
+    slave = importlib.import_module(_PREFIX + "_slave")
 
 # FMI 2.0 or 3.0 (pythonfmu or pythonfmu3), as the slave module imported them (slave.FMI_VERSION)
 Boolean, DefaultExperiment, Integer, Real = slave.Boolean, slave.DefaultExperiment, slave.Integer, slave.Real
@@ -51,7 +56,16 @@ _DESCRIPTIONS = {
 
 
 class LpmsmPlant(slave.GuardedSlave):
-    """LPMSM positioning plant, eq. (1), with the 30 kHz PI current loop of its inverter."""
+    """LPMSM positioning plant, eq. (1), with the 30 kHz PI current loop of its inverter.
+
+    A subclass with another model (``LpmsmDqPlant``) sets :attr:`TUNABLE`, :attr:`FIXED`,
+    :attr:`DESCRIPTIONS` and overrides :meth:`_defaults`, :meth:`_new_state`, :meth:`_parameters`,
+    :meth:`_discretize`, :meth:`_advance` and :meth:`_publish`; the FMI guard, the clock and the
+    sensors stay here.
+    """
+
+    #: Real parameters, tunable and fixed, each registered with its description.
+    TUNABLE, FIXED, DESCRIPTIONS = TUNABLE, FIXED, _DESCRIPTIONS
 
     author = "lpmsm-cosim developers"
     description = ("LPMSM plant of Su & Liaw (IEEE TPEL 2006): mechanics of eq. (1) integrated exactly, "
@@ -64,21 +78,20 @@ class LpmsmPlant(slave.GuardedSlave):
 
     def __init__(self, **kwargs):
         super().__init__(**kwargs)
-        defaults = model.PlantParameters()
         self.iq_ref = 0.0
         self.f_load = 0.0
         self.x = self.v = self.iq = self.f_e = 0.0
         self.x_true = self.v_true = self.u_q = 0.0
-        for name in TUNABLE + FIXED:
-            setattr(self, name, float(getattr(defaults, name)))
-        self.f_ci = defaults.f_ci
+        for name, value in self._defaults().items():
+            setattr(self, name, value)
+        self.f_ci = model.PlantParameters().f_ci
         self.ideal_current_loop = False
         self.quantize = False
         self.x_resolution = 1e-6
         self.sigma_x = 0.0
         self.sigma_v = 0.0
         self.noise_seed = 0
-        self._state = model.PlantState()
+        self._state = self._new_state()
         self._disc: model.Discretization | None = None
         self._t0 = 0.0
         self._failure = ""
@@ -104,10 +117,10 @@ class LpmsmPlant(slave.GuardedSlave):
         reg(Real("x_true", description="Position without quantization or noise [m]", **loc))
         reg(Real("v_true", description="Velocity without noise [m/s]", **loc))
         reg(Real("u_q", description="q-axis inverter voltage held since the last 30 kHz tick [V]", **loc))
-        for name in TUNABLE:
-            reg(Real(name, causality=_PAR, variability=_TUN, description=_DESCRIPTIONS[name]))
-        for name in FIXED:
-            reg(Real(name, causality=_PAR, variability=_FIX, description=_DESCRIPTIONS[name]))
+        for name in self.TUNABLE:
+            reg(Real(name, causality=_PAR, variability=_TUN, description=self.DESCRIPTIONS[name]))
+        for name in self.FIXED:
+            reg(Real(name, causality=_PAR, variability=_FIX, description=self.DESCRIPTIONS[name]))
         reg(Integer("f_ci", causality=_PAR, variability=_FIX,
                     description="Current-controller sample rate [Hz] (paper 30 kHz)"))
         reg(Boolean("ideal_current_loop", causality=_PAR, variability=_FIX,
@@ -136,16 +149,35 @@ class LpmsmPlant(slave.GuardedSlave):
         slave.declare_no_feedthrough(root)
         return root
 
-    # -- helpers ---------------------------------------------------------------
+    # -- the model (a subclass's own) ----------------------------------------------
+    def _defaults(self) -> dict[str, float]:
+        """Default values of the Real parameters :attr:`TUNABLE` and :attr:`FIXED`."""
+        defaults = model.PlantParameters()
+        return {name: float(getattr(defaults, name)) for name in self.TUNABLE + self.FIXED}
+
+    def _new_state(self) -> model.PlantState:
+        return model.PlantState()
+
     def _parameters(self) -> model.PlantParameters:
         values = {n: float(getattr(self, n)) for n in TUNABLE + FIXED}
         return model.PlantParameters(**values, f_ci=int(self.f_ci),
                                      ideal_current_loop=bool(self.ideal_current_loop))
 
-    def _refresh(self) -> model.Discretization:
+    def _discretize(self, params):
+        return model.discretize(params)
+
+    def _advance(self, s, d, iq_ref: float, f_load: float) -> None:
+        """Advance the state over the communication step whose ticks :meth:`do_step` has set."""
+        if self._step_whole and s.frac == 0.0:  # whole ticks from a tick boundary: what advance runs
+            model.step_ticks(s, d, iq_ref, f_load, self._step_whole)
+        else:
+            model.advance(s, d, iq_ref, f_load, self._step_ticks)
+
+    # -- helpers ---------------------------------------------------------------
+    def _refresh(self):
         """Rebuild the discrete matrices when a tunable parameter changed (fixed ones are refused before)."""
         if self._disc is None or self._tunables_changed():
-            self._disc = model.discretize(self._parameters())
+            self._disc = self._discretize(self._parameters())
             self._tunables_applied()
         return self._disc
 
@@ -221,10 +253,7 @@ class LpmsmPlant(slave.GuardedSlave):
                 ticks = model.ticks_in(step_size, f_ci)
                 whole = int(ticks) if math.isfinite(ticks) and ticks >= 1.0 and ticks == int(ticks) else 0
                 self._step_h, self._step_ticks, self._step_whole = step_size, ticks, whole
-            if self._step_whole and s.frac == 0.0:  # whole ticks from a tick boundary: what advance runs
-                model.step_ticks(s, d, iq_ref, f_load, self._step_whole)
-            else:
-                model.advance(s, d, iq_ref, f_load, self._step_ticks)
+            self._advance(s, d, iq_ref, f_load)
             self._publish()
             return True
         except Exception as exc:

@@ -70,6 +70,8 @@ __all__ = [
     "zoh",
     "step_ticks",
     "advance",
+    "split_step",
+    "partial_zoh",
     "ticks_in",
     "measured_outputs",
     "pi_sample",
@@ -370,10 +372,15 @@ class _PartialCache:
 _PARTIAL = _PartialCache()
 
 
+def partial_zoh(p: PlantParameters, dt: float) -> tuple:
+    """:func:`zoh` over ``dt`` seconds, from a small cache keyed by ``(p, dt)`` (partial ticks recur)."""
+    return _PARTIAL.get(p, dt)
+
+
 def _propagate(s: PlantState, d: Discretization, frac_len: float, ic: float, f_load: float) -> None:
     """Propagate over ``frac_len`` of a tick with the held input (exact, matrix exponential)."""
     p = d.params
-    phi, gam = _PARTIAL.get(p, frac_len * d.T)
+    phi, gam = partial_zoh(p, frac_len * d.T)
     x, v, i = s.x, s.v, s.i
     if p.ideal_current_loop:
         fn = p.Kt * ic - f_load
@@ -410,18 +417,34 @@ def advance(s: PlantState, d: Discretization, iq_ref: float, f_load: float, tick
         step_ticks(s, d, iq_ref, f_load, n)
         return
     ic = min(max(iq_ref, -p.i_max), p.i_max)
+    for whole, seg in split_step(s, ticks):
+        if whole:
+            step_ticks(s, d, iq_ref, f_load, whole)
+            continue
+        if s.frac == 0.0 and not p.ideal_current_loop:
+            pi_sample(s, d, ic)
+        _propagate(s, d, seg, ic, f_load)
+
+
+def split_step(s, ticks: float):
+    """Split a step of ``ticks`` ticks at the absolute tick instants, advancing ``s.tick`` and ``s.frac``.
+
+    Yields ``(n, 0.0)`` for a run of ``n`` whole ticks from a tick instant (the caller
+    advances the state and ``s.tick`` by ``n``) and ``(0, seg)`` for a piece of ``seg``
+    of a tick (the caller propagates over it from ``s.frac``; this generator then moves
+    ``s.frac`` on, and ``s.tick`` when the piece ends on a tick).  Duck-typed on ``s``
+    (``tick``, ``frac``), so the dq plant splits its steps the same way.
+    """
     remaining = ticks
     while remaining > TICK_SNAP:
         if s.frac == 0.0:
             whole = int(remaining + TICK_SNAP)
             if whole >= 1:
-                step_ticks(s, d, iq_ref, f_load, whole)
+                yield whole, 0.0
                 remaining -= whole
                 continue
-            if not p.ideal_current_loop:
-                pi_sample(s, d, ic)
         seg = min(1.0 - s.frac, remaining)
-        _propagate(s, d, seg, ic, f_load)
+        yield 0, seg
         s.frac += seg
         remaining -= seg
         if s.frac > 1.0 - TICK_SNAP:

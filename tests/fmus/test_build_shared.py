@@ -29,6 +29,10 @@ def _resources(fmu: Path) -> dict[str, bytes]:
     ("two_mass_plant", "lpmsm_two_mass_slave", SHARED),
     ("two_mass_plant", "lpmsm_two_mass_rigid_paper_values", VALUES),
     ("two_mass_plant", "lpmsm_two_mass_rigid_model", RIGID),
+    ("dq_plant", "lpmsm_dq_rigid_slave", SHARED),
+    ("dq_plant", "lpmsm_dq_rigid_paper_values", VALUES),
+    ("dq_plant", "lpmsm_dq_rigid_model", RIGID),
+    ("dq_plant", "lpmsm_dq_rigid_fmu", RIGID.with_name("lpmsm_plant_fmu.py")),
 ])
 def test_the_shared_source_ships_under_the_fmus_own_name(request, name, module, shared):
     files = _resources(request.getfixturevalue(f"{name}_fmu"))
@@ -45,6 +49,8 @@ def test_the_shared_source_ships_under_the_fmus_own_name(request, name, module, 
                   "lpmsm_observer_slave"]),
     ("two_mass_plant", ["lpmsm_two_mass_fmu", "lpmsm_two_mass_model", "lpmsm_two_mass_rigid_model",
                         "lpmsm_two_mass_rigid_paper_values", "lpmsm_two_mass_slave"]),
+    ("dq_plant", ["lpmsm_dq_plant_fmu", "lpmsm_dq_plant_model", "lpmsm_dq_plant_pwm", "lpmsm_dq_rigid_fmu",
+                  "lpmsm_dq_rigid_model", "lpmsm_dq_rigid_paper_values", "lpmsm_dq_rigid_slave"]),
 ])
 def test_each_fmu_ships_exactly_its_modules(request, name, modules):
     """Nothing else rides along (the controller ships no offline design module, no numpy/scipy code)."""

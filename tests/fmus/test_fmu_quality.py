@@ -18,7 +18,7 @@ from fmpy.validation import validate_fmu
 from fmpy_slave import Slave
 from fmu_variants import needs_valgrind, unpatched
 
-NAMES = ["plant", "controller", "observer"]
+NAMES = ["plant", "controller", "observer", "dq_plant"]
 
 #: Packages the isolated interpreter may import: the three an FMU may need, plus the host (fmpy) and its deps.
 ISOLATED_PACKAGES = ("numpy", "numpy.libs", "scipy", "scipy.libs", "pythonfmu",
@@ -57,7 +57,7 @@ def test_model_description_and_documentation(fmu):
     de = md.defaultExperiment
     assert de is not None and float(de.stopTime) > 0 and float(de.stepSize) > 0
     # the plant takes any step; the sampled FMUs take whole multiples of Ts, declared in FMI 2.0 terms
-    assert md.coSimulation.canHandleVariableCommunicationStepSize == (md.modelName == "LpmsmPlant")
+    assert md.coSimulation.canHandleVariableCommunicationStepSize == (md.modelName in ("LpmsmPlant", "LpmsmDqPlant"))
     for v in md.modelVariables:
         assert v.description, f"{v.name} has no description"
         if v.type == "Real":   # the unit in brackets, e.g. [m/s] or [-] (pythonfmu has no unit attribute)
