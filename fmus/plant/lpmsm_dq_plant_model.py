@@ -71,7 +71,7 @@ PlantParameterError = rigid.PlantParameterError
 PlantParameters = rigid.PlantParameters
 measured_outputs = rigid.measured_outputs
 
-_TWO_PI_3 = 2.0 * math.pi / 3.0
+_COS_120, _SIN_120 = -0.5, math.sqrt(3.0) / 2.0
 
 
 @dataclass(frozen=True, slots=True, kw_only=True)
@@ -258,7 +258,10 @@ def thrust(d: DqDiscretization, s: DqState) -> float:
 def phase_currents(d: DqDiscretization, s: DqState) -> tuple[float, float, float]:
     """Phase currents ``(i_a, i_b, i_c)`` [A] (inverse Park at ``theta = pi x / tau_p``)."""
     theta = d.ke * s.x
-    return tuple(s.i_d * math.cos(theta - k) - s.i * math.sin(theta - k) for k in (0.0, _TWO_PI_3, -_TWO_PI_3))
+    c, sn = math.cos(theta), math.sin(theta)
+    a = s.i_d * c - s.i * sn
+    rot = s.i_d * sn + s.i * c                 # i_x = Re((i_d + j i_q) e^(j (theta - k))) for k = +-2 pi/3
+    return a, _COS_120 * a + _SIN_120 * rot, _COS_120 * a - _SIN_120 * rot
 
 
 def _run(s: DqState, d: DqDiscretization, ic: float, f_load: float, n: int, mats=None) -> None:
@@ -288,19 +291,23 @@ def _run(s: DqState, d: DqDiscretization, ic: float, f_load: float, n: int, mats
     fc, fs = p.f_coulomb, p.f_static
     fric = fs > 0.0
     bv_fc = tg11 * fc
+    whole = mats is None
     tables = d.pwm
+    switched = tables is not None
     x, v, iq, idd = s.x, s.v, s.i, s.i_d
     wq, wd = s.w, s.w_d
-    ffr, stuck = s.f_fr, s.stuck
+    ffr, stuck = (s.f_fr, s.stuck) if fric else (0.0, False)
     uq = ud = uqe = ude = fl = 0.0
-    sv = 0.0
     tick = s.tick
     for _ in repeat(None, n):
         eq = ic - iq                          # q: e_k = sat(iq*) - iq(t_k); d: i_d* = 0
         ed = -idd
         uq = wq + kp * eq                     # u_k = w_k + (Kp + Ki T/2) e_k
         ud = wd + kp * ed
-        if uq * uq + ud * ud > umax2:         # |u_dq| <= u_max; integrate only out of the limit
+        if uq * uq + ud * ud <= umax2:
+            wq += kiT * eq                    # w_(k+1) = w_k + Ki T e_k
+            wd += kiT * ed
+        else:                                 # |u_dq| <= u_max; integrate only out of the limit
             scale = umax / math.sqrt(uq * uq + ud * ud)
             uq *= scale
             ud *= scale
@@ -308,9 +315,6 @@ def _run(s: DqState, d: DqDiscretization, ic: float, f_load: float, n: int, mats
                 wq += kiT * eq
             if ed * ud < 0.0:
                 wd += kiT * ed
-        else:
-            wq += kiT * eq
-            wd += kiT * ed
         uqe = uq - ked * v * idd              # the held terms of the tick: speed voltages and forces
         ude = ud + keq * v * iq
         fl = f_load
@@ -318,13 +322,22 @@ def _run(s: DqState, d: DqDiscretization, ic: float, f_load: float, n: int, mats
             fl -= cog_a * sin(cog_k * x + cog_ph)
         if rel:
             fl -= rel * idd * iq
-        if tables is not None:                # the switched legs in place of the average voltages
+        if switched:                          # the switched legs in place of the average voltages
             sx, sv, si, sd = pwm_model.switched_response(tables, ke * x, ud, uq, idd, iq, tick % 2 == 0)
             uqe -= uq
             ude -= ud
             tick += 1
-        if fric:
-            v_free = tp11 * v + tp12 * iq + tg10 * uqe + tg11 * fl + sv
+        xn, vn, iqn, idn = (x + p01 * v + p02 * iq + g00 * uqe + g01 * fl,
+                            p11 * v + p12 * iq + g10 * uqe + g11 * fl,
+                            p21 * v + p22 * iq + g20 * uqe + g21 * fl,
+                            ad * idd + bd * ude)
+        if switched:
+            xn += sx
+            vn += sv
+            iqn += si
+            idn += sd
+        if fric:                              # the friction of the tick, from the velocity it would end with
+            v_free = vn if whole else tp11 * v + tp12 * iq + tg10 * uqe + tg11 * fl
             # friction_force's first case inline (sliding on in the same direction), else the call
             if v > 0.0 and v_free + bv_fc > 0.0:
                 ffr, stuck = fc, False
@@ -332,27 +345,16 @@ def _run(s: DqState, d: DqDiscretization, ic: float, f_load: float, n: int, mats
                 ffr, stuck = -fc, False
             else:
                 ffr, stuck = friction_force(v, v_free, tg11, fc, fs)
-            fl += ffr
+            iqn += g21 * ffr
             if stuck:                         # held at rest: x constant, v exactly 0
-                iq = p21 * v + p22 * iq + g20 * uqe + g21 * fl
-                idd = ad * idd + bd * ude
-                v = 0.0
-                if tables is not None:
-                    iq += si
-                    idd += sd
+                v, iq, idd = 0.0, iqn, idn
                 continue
-        x, v, iq, idd = (x + p01 * v + p02 * iq + g00 * uqe + g01 * fl,
-                         p11 * v + p12 * iq + g10 * uqe + g11 * fl,
-                         p21 * v + p22 * iq + g20 * uqe + g21 * fl,
-                         ad * idd + bd * ude)
-        if tables is not None:
-            x += sx
-            v += sv
-            iq += si
-            idd += sd
+            xn += g01 * ffr
+            vn += g11 * ffr
+        x, v, iq, idd = xn, vn, iqn, idn
     s.x, s.v, s.i, s.i_d = x, v, iq, idd
     s.w, s.w_d, s.u, s.u_d = wq, wd, uq, ud
-    s.uqe, s.ude, s.fl, s.f_fr, s.stuck = uqe, ude, fl, ffr, stuck
+    s.uqe, s.ude, s.fl, s.f_fr, s.stuck = uqe, ude, fl + ffr, ffr, stuck
 
 
 def _continue(s: DqState, d: DqDiscretization, ic: float, mats) -> None:

@@ -256,3 +256,14 @@ def test_reluctance_force_with_saliency():
 def test_bad_parameters_are_named(kw, message):
     with pytest.raises(dq.PlantParameterError, match=re.escape(message)):
         dq.discretize(dq.DqParameters(**kw))
+
+
+def test_phase_currents_are_the_inverse_park_transform():
+    """i_x = id cos(theta - k) - iq sin(theta - k), k = 0, 2 pi/3, -2 pi/3; they sum to 0 (isolated star)."""
+    d, s = dq.discretize(_params()), dq.DqState()
+    s.x, s.i, s.i_d = 0.0123, 1.3, -0.2
+    theta = math.pi * s.x / 0.03
+    expected = [s.i_d * math.cos(theta - k) - s.i * math.sin(theta - k) for k in (0.0, 2 * math.pi / 3, -2 * math.pi / 3)]
+    got = dq.phase_currents(d, s)
+    assert got == pytest.approx(expected, abs=1e-15)
+    assert abs(sum(got)) < 1e-15
