@@ -10,6 +10,9 @@ Each case of :data:`lpmsm.paper.cases.CASES` is run with
 * ``<figure id>.png``: the curves of one figure overlaid, in the paper's layout;
 * "the proposed scheme on a plant with a resonance": Fig. 7d on the rigid and the two-mass plant,
   a table (``resonance`` in ``report.json``) and ``fig7d-two-mass.png``;
+* the experimental figures on the detailed plant (issue 14, :mod:`lpmsm.paper.study_dq_plant`): the cases
+  of Figs. 4, 9, 10, 12 on LpmsmDqPlant too, beside the measured values (``studies.dq_plant`` in
+  ``report.json``, ``dq-plant-fig4b.png``, the variants in ``OUT/dq-plant/``);
 * the studies of :mod:`lpmsm.paper.studies` (Fig. 6 by simulation, the Monte Carlo of the
   schemes, the w trade-off): a section of ``report.md``, ``studies`` in ``report.json``,
   ``fig6.png``, ``robustness.png``, ``w-tradeoff.png`` and ``studies/NAME/`` per sweep;
@@ -246,11 +249,16 @@ def build_report(out: Path | str = "report", *, fmu_dir: Path | str | None = Non
             except (RuntimeError, OSError) as exc:
                 raise CosimError(f"cannot build built-in FMU {name!r} into {target}: {exc}") from None
     results = run_cases(out, fmu_dir=target, progress=progress)
+    from lpmsm.paper import study_dq_plant  # issue 14: the experimental figures on the detailed plant as well
+    dq_lines, dq_data = study_dq_plant.section(
+        out, {cid: {"metrics": r.metrics, "out_dir": r.out_dir} for cid, r in results.items()},
+        study_dq_plant.run_variants(out, fmu_dir=target, progress=progress), plots=plots)
     from lpmsm.paper import studies as study
 
     frames = study.run_studies(out, mode=studies, workers=workers, fmu_dir=target, progress=progress)
     rate_frames = study.run_rate_study(out, mode=studies, workers=workers, fmu_dir=target, progress=progress)
     lines, data = study.write_studies(out, frames, mode=studies, plots=plots)
+    lines, data = [*dq_lines, *lines], {**data, "dq_plant": dq_data}
     rate_lines, rate_data = study.write_rate_study(out, rate_frames, mode=studies, plots=plots)
     if rate_data:
         lines, data = [*lines, *rate_lines], {**data, "rates": rate_data}

@@ -28,9 +28,8 @@ from lpmsm.paper import bench
 pytestmark = pytest.mark.skipif(bench.libcosim_unavailable() is not None, reason=str(bench.libcosim_unavailable()))
 
 
-@pytest.fixture(scope="module")
-def jacobi(fmu_dir):
-    setup = bench.load_setup("jacobi", fmu_dir=fmu_dir)
+def _jacobi_run(setup):
+    """The orchestrator's Jacobi run of ``setup``: every recorded signal at every step by name."""
     units = bench._units(setup)
     recorder = MemoryRecorder()
     try:
@@ -38,7 +37,13 @@ def jacobi(fmu_dir):
     finally:
         bench._close(units)
     arrays = recorder.arrays()
-    return setup, {name: arrays[name].tolist() for name in arrays if name != "time"}
+    return {name: arrays[name].tolist() for name in arrays if name != "time"}
+
+
+@pytest.fixture(scope="module")
+def jacobi(fmu_dir):
+    setup = bench.load_setup("jacobi", fmu_dir=fmu_dir)
+    return setup, _jacobi_run(setup)
 
 
 def test_libcosim_gives_the_jacobi_run_bit_for_bit(jacobi):
@@ -67,3 +72,16 @@ def test_with_the_step_given_from_the_first_step_only_the_start_differs(jacobi):
     assert 3e-5 < dx.max() < 5e-5 and int(dx.argmax()) == 14
     assert dx[200:].max() < 2e-7  # the difference dies out with the transient
     assert theirs["observer.dM_hat"][-1] == pytest.approx(ours["observer.dM_hat"][-1], abs=0.01)
+
+
+def test_the_dq_plant_in_libcosim_is_the_jacobi_run_bit_for_bit(fmu_dir):
+    """Fig. 7d with the plant swapped for LpmsmDqPlant (its defaults: cogging and friction on), as the rigid plant."""
+    setup = bench.load_setup("jacobi", fmu_dir=fmu_dir,
+                             changes=lambda data: data["fmus"]["plant"].update(fmu="dq_plant"))
+    assert setup.infos["plant"].model_name == "LpmsmDqPlant"
+    ours = _jacobi_run(setup)
+    _, theirs, _ = bench.libcosim_run(setup, inputs_at_initialization=True)
+    assert set(theirs) == set(ours)
+    for name in ours:
+        assert theirs[name] == ours[name], name
+    assert ours["plant.x"][-1] == pytest.approx(1e-3, rel=1e-2) and max(ours["plant.iq"]) > 1.0
