@@ -327,10 +327,10 @@ def _run(s: DqState, d: DqDiscretization, ic: float, f_load: float, n: int, mats
             uqe -= uq
             ude -= ud
             tick += 1
-        xn, vn, iqn, idn = (x + p01 * v + p02 * iq + g00 * uqe + g01 * fl,
-                            p11 * v + p12 * iq + g10 * uqe + g11 * fl,
-                            p21 * v + p22 * iq + g20 * uqe + g21 * fl,
-                            ad * idd + bd * ude)
+        xn = x + p01 * v + p02 * iq + g00 * uqe + g01 * fl
+        vn = p11 * v + p12 * iq + g10 * uqe + g11 * fl
+        iqn = p21 * v + p22 * iq + g20 * uqe + g21 * fl
+        idn = ad * idd + bd * ude
         if switched:
             xn += sx
             vn += sv
@@ -347,11 +347,16 @@ def _run(s: DqState, d: DqDiscretization, ic: float, f_load: float, n: int, mats
                 ffr, stuck = friction_force(v, v_free, tg11, fc, fs)
             iqn += g21 * ffr
             if stuck:                         # held at rest: x constant, v exactly 0
-                v, iq, idd = 0.0, iqn, idn
+                v = 0.0
+                iq = iqn
+                idd = idn
                 continue
             xn += g01 * ffr
             vn += g11 * ffr
-        x, v, iq, idd = xn, vn, iqn, idn
+        x = xn
+        v = vn
+        iq = iqn
+        idd = idn
     s.x, s.v, s.i, s.i_d = x, v, iq, idd
     s.w, s.w_d, s.u, s.u_d = wq, wd, uq, ud
     s.uqe, s.ude, s.fl, s.f_fr, s.stuck = uqe, ude, fl + ffr, ffr, stuck
@@ -387,7 +392,8 @@ def _run_ideal(s: DqState, d: DqDiscretization, ic: float, f_load: float, n: int
     fc, fs = p.f_coulomb, p.f_static
     fric = fs > 0.0
     x, v = s.x, s.v
-    fl, ffr, stuck = s.fl, s.f_fr, s.stuck
+    fl = s.fl
+    ffr, stuck = (s.f_fr, s.stuck) if fric else (0.0, False)
     for _ in repeat(None, n):
         fl = f_load
         if cog_a:

@@ -83,7 +83,7 @@ def test_full_example(tmp_path):
     ({"master": {"algorithm": "jacobi", "order": ["a", "b"]}}, r"master\.order: jacobi steps all due FMUs from the same values"),
     ({"fmus": {"a": {"fmu": "a.fmu", "stepp": 1}}}, r"fmus\.a\.stepp: unknown key; did you mean 'step'\?"),
     ({"fmus": {"a": {"step": None}}}, r"fmus\.a\.step: required key is missing"),
-    ({"fmus": {"a": {"fmu": "plnat", "step": 1}}}, r"fmus\.a\.fmu: 'plnat' is neither a built-in FMU .* nor an \.fmu file path; did you mean 'plant', 'plant3'\?"),
+    ({"fmus": {"a": {"fmu": "plnat", "step": 1}}}, r"fmus\.a\.fmu: 'plnat' is neither a built-in FMU .* nor an \.fmu file path; did you mean 'plant', 'plant3', 'dq_plant'\?"),
     ({"fmus": {"a": {"fmu": "a.fmu", "step": "fast"}}}, r"fmus\.a\.step: cannot read 'fast' as a duration"),
     ({"fmus": {"a": {"fmu": "a.fmu", "step": 1, "start": {"M": [1]}}}}, r"fmus\.a\.start\.M: expected a number, boolean or string, got list"),
     ({"connections": {"b.u": "a"}}, r"connections\.b\.u\.from: expected FMU\.VARIABLE such as 'plant\.x', got str 'a'"),

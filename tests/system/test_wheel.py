@@ -64,8 +64,9 @@ def test_report_from_an_empty_directory(installed, tmp_path):
     assert [p.name for p in work.iterdir()] == ["report"]
     assert (work / "report" / "report.md").read_text().startswith("# lpmsm-cosim against Su & Liaw (2006)")
     cache = Path(env["HOME"]) / ".cache" / "lpmsm-cosim" / "fmus"
-    assert sorted(p.name for p in cache.glob("*.fmu")) == ["DisturbanceObserver.fmu", "LpmsmPlant.fmu",
-                                                          "LpmsmTwoMassPlant.fmu", "TwoDofController.fmu"]
+    assert sorted(p.name for p in cache.glob("*.fmu")) == ["DisturbanceObserver.fmu", "LpmsmDqPlant.fmu",
+                                                          "LpmsmPlant.fmu", "LpmsmTwoMassPlant.fmu",
+                                                          "TwoDofController.fmu"]
     assert not list(site.rglob("*.fmu"))
 
     # a shipped scenario by name, from another empty directory: the same results as in the report
@@ -89,8 +90,9 @@ def test_commands_from_an_empty_directory(installed, tmp_path):
     design = json.loads(_run([bin_dir / "lpmsm", "design", "--json"], cwd=work, env=env).stdout)
     assert design["Kvp"] == pytest.approx(2.40724, abs=1e-5)
     built = _run([bin_dir / "lpmsm", "build", "--out", "fmus"], cwd=work, env=env).stdout
-    assert sorted(p.name for p in (work / "fmus").glob("*.fmu")) == ["DisturbanceObserver.fmu", "LpmsmPlant.fmu",
-                                                                   "LpmsmTwoMassPlant.fmu", "TwoDofController.fmu"]
+    assert sorted(p.name for p in (work / "fmus").glob("*.fmu")) == ["DisturbanceObserver.fmu", "LpmsmDqPlant.fmu",
+                                                                   "LpmsmPlant.fmu", "LpmsmTwoMassPlant.fmu",
+                                                                   "TwoDofController.fmu"]
     assert "fmus/LpmsmPlant.fmu" in built
     env_dir = dict(env, LPMSM_FMU_DIR=str(tmp_path / "via-env"))
     _run([bin_dir / "lpmsm", "run", "fig3a-nominal-step", "--out", "r", "--quiet"], cwd=work, env=env_dir)
