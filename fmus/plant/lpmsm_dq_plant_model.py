@@ -300,21 +300,20 @@ def _run(s: DqState, d: DqDiscretization, ic: float, f_load: float, n: int, mats
     uq = ud = uqe = ude = fl = 0.0
     tick = s.tick
     for _ in repeat(None, n):
-        eq = ic - iq                          # q: e_k = sat(iq*) - iq(t_k); d: i_d* = 0
-        ed = -idd
+        eq = ic - iq                          # q: e_k = sat(iq*) - iq(t_k); d: e_k = 0 - id(t_k)
         uq = wq + kp * eq                     # u_k = w_k + (Kp + Ki T/2) e_k
-        ud = wd + kp * ed
+        ud = wd - kp * idd
         if uq * uq + ud * ud <= umax2:
             wq += kiT * eq                    # w_(k+1) = w_k + Ki T e_k
-            wd += kiT * ed
+            wd -= kiT * idd
         else:                                 # |u_dq| <= u_max; integrate only out of the limit
             scale = umax / math.sqrt(uq * uq + ud * ud)
             uq *= scale
             ud *= scale
             if eq * uq < 0.0:
                 wq += kiT * eq
-            if ed * ud < 0.0:
-                wd += kiT * ed
+            if idd * ud > 0.0:
+                wd -= kiT * idd
         uqe = uq - ked * v * idd              # the held terms of the tick: speed voltages and forces
         ude = ud + keq * v * iq
         fl = f_load
