@@ -40,11 +40,11 @@ _LABELS = {"rigid": "LpmsmPlant", "dq": "LpmsmDqPlant", "dq_pwm": "LpmsmDqPlant,
 _UNITS = {"max_dip": ("um", 1e6), "peak_velocity": ("mm/s", 1e3), "tracking_error_2norm": ("mm*s^0.5", 1e3)}
 
 
-def variant_yaml(case_id: str, start: dict) -> str:
-    """The variant scenario: the shipped one with the plant swapped (and ``start`` values of the dq plant)."""
+def variant_yaml(case_id: str, variant: str, start: dict) -> str:
+    """The variant scenario ``<case_id>-<variant>``: the shipped one with the plant swapped (and ``start`` values)."""
     extra = ", start: {" + ", ".join(f"{k}: {str(v).lower() if isinstance(v, bool) else v}"
                                      for k, v in start.items()) + "}" if start else ""
-    return (f"include: {SCENARIO_DIR / case(case_id).scenario}\nname: {case_id}-dq\n"
+    return (f"include: {SCENARIO_DIR / case(case_id).scenario}\nname: {case_id}-{variant}\n"
             f"fmus: {{plant: {{fmu: dq_plant{extra}}}}}\n")
 
 
@@ -57,7 +57,7 @@ def run_variants(out: Path, *, variants=VARIANTS, fmu_dir=None,
     for variant, (start, cases) in variants.items():
         for cid in cases:
             path = root / "scenarios" / f"{cid}-{variant}.yaml"
-            path.write_text(variant_yaml(cid, start))
+            path.write_text(variant_yaml(cid, variant, start))
             t0 = time.perf_counter()
             run = run_scenario(path, root / "runs" / f"{cid}-{variant}", fmu_dir=fmu_dir)
             runs.setdefault(variant, {})[cid] = {"metrics": run.metrics, "out_dir": run.out_dir}

@@ -7,10 +7,11 @@ from lpmsm.paper.plugin import SCENARIO_DIR
 
 
 def test_a_variant_is_the_shipped_scenario_with_the_plants_fmu_changed():
-    text = study.variant_yaml("fig4b", {})
+    text = study.variant_yaml("fig4b", "dq", {})
     assert text.splitlines() == [f"include: {SCENARIO_DIR / 'fig4b-exp-load.yaml'}", "name: fig4b-dq",
                                  "fmus: {plant: {fmu: dq_plant}}"]
-    assert study.variant_yaml("fig4a", {"pwm": True}).splitlines()[-1] == "fmus: {plant: {fmu: dq_plant, start: {pwm: true}}}"
+    assert study.variant_yaml("fig4a", "dq_pwm", {"pwm": True}).splitlines()[1:] == [
+        "name: fig4a-dq_pwm", "fmus: {plant: {fmu: dq_plant, start: {pwm: true}}}"]
 
 
 def test_fig4b_on_both_plants_beside_the_measured_dip(tmp_path, fmu_dir):

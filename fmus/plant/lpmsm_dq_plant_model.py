@@ -1,6 +1,6 @@
 """dq-frame LPMSM drive with its inverter, cogging and friction: the pure mathematics of ``LpmsmDqPlant``.
 
-Numpy only at discretization, plain floats per tick.  Shipped inside the ``LpmsmDqPlant`` FMU as
+Plain floats per tick; numpy only in the rigid model's discretization that it calls.  Shipped inside the ``LpmsmDqPlant`` FMU as
 ``lpmsm_dq_plant_model``; the rigid plant's model (``fmus/plant/lpmsm_plant_model.py``) ships beside
 it as ``lpmsm_dq_rigid_model`` and is reused, not copied: its parameters, the exact zero-order-hold
 matrices of the q-axis circuit with the mechanics, the Tustin gains of ``G_ci``, the splitting of a
