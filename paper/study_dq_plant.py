@@ -160,6 +160,6 @@ def section(out: Path, rigid: dict[str, dict], runs: dict[str, dict[str, dict]],
             curves.append(load_result(pwm["fig4b"]["out_dir"]))
             labels.append(_LABELS["dq_pwm"])
         plot_results(curves, out / "dq-plant-fig4b.png", layout=STEP_PANELS[:1], labels=labels, t_max=0.25,
-                     title="Fig. 4b conditions on the rigid and the dq-frame plant (5.316 N load step at 20 ms)")
+                     title="Fig. 4b conditions (5.316 N at 20 ms): rigid and dq-frame plant")
         lines += ["", "![dq-plant-fig4b](dq-plant-fig4b.png)"]
     return lines + [""], data
