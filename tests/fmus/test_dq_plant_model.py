@@ -82,14 +82,16 @@ def test_with_cogging_friction_and_pwm_off_it_follows_the_rigid_plant():
     assert rel[2] > 1e-3 * bound                      # the coupling is there: not the rigid plant itself
 
 
-@pytest.mark.parametrize("ticks", [1.0, 2.5, 30 / 7, 7.0])
-def test_how_a_step_is_split_does_not_change_the_trajectory(ticks):
-    """Average model with cogging and friction on: steps of 1, 2.5, 30/7 and 7 ticks against 1 ms steps.
+@pytest.mark.parametrize("ideal", [False, True], ids=["current-loop", "ideal-current-loop"])
+@pytest.mark.parametrize("ticks", [1.0, 1.5, 2.5, 30 / 7, 7.0])
+def test_how_a_step_is_split_does_not_change_the_trajectory(ticks, ideal):
+    """Average model (or ideal current loop) with cogging and friction on: steps of 1 to 7 ticks against 1 ms steps.
 
     The held terms are set at the tick instants whatever the step, so whole-tick splits run the same operations
-    (bit-identical) and partial ticks differ by the rounding of the split intervals (1e-12 of the peak).
+    (bit-identical) and partial ticks differ by the rounding of the split intervals (1e-12 of the peak; measured
+    below 1e-13). 1.5 ticks is the rate sweeps' 1/20000 s.
     """
-    p = _params()
+    p = _params(drive={"ideal_current_loop": ideal})
     ref = _run(p, COMMANDS)
     got = _run(p, COMMANDS, ticks)
     if ticks == int(ticks):
