@@ -140,11 +140,8 @@ class DqParameters:
             out.append(f"t_dead={self.t_dead!r} (expected below one tick, 1/{self.drive.f_ci} s)")
         return out
 
-    def check(self) -> None:
-        """Raise :class:`PlantParameterError` naming every invalid parameter."""
-        bad = self.problems()
-        if bad:
-            raise PlantParameterError("invalid plant parameters: " + "; ".join(bad))
+    #: Raise :class:`PlantParameterError` naming every invalid parameter (the rigid plant's rule, on these problems).
+    check = rigid.PlantParameters.check
 
 
 def dq_drive(**values) -> PlantParameters:
