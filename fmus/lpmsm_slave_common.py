@@ -95,7 +95,7 @@ else:
     from pythonfmu.enums import Fmi2Status as Status
 
 __all__ = ["STEP_RTOL", "STEP_ANNOTATION_TOOL", "FMI_VERSION", "GuardedSlave", "SampledSlave", "samples_in",
-           "declare_no_feedthrough", "IndependentTime",
+           "parameter_table", "declare_no_feedthrough", "IndependentTime",
            "Boolean", "Causality", "DefaultExperiment", "Initial", "Integer", "Real", "Status", "Variability"]
 
 #: Tolerance [1] of the check ``|h - n Ts| <= STEP_RTOL * Ts`` on the communication step.
@@ -112,6 +112,21 @@ def samples_in(step_size: float, Ts: float) -> int | None:
     """
     n = round(step_size / Ts) if math.isfinite(step_size) else 0
     return n if n >= 1 and abs(step_size - n * Ts) <= STEP_RTOL * Ts else None
+
+
+#: FMI type of a model's parameter table (its type names) and the Python type a value is cast to.
+_TYPES = {"Real": Real, "Integer": Integer, "Boolean": Boolean}
+_CASTS = {Real: float, Integer: int, Boolean: bool}
+
+
+def parameter_table(rows, names=None, texts=None) -> tuple:
+    """(name, FMI type, description, variability) of a model's parameter rows (name, type name, description, tunable).
+
+    ``names``: keep only these (in the rows' order); ``texts``: descriptions that replace the rows' ones.
+    """
+    texts = texts or {}
+    return tuple((name, _TYPES[kind], texts.get(name, text), Variability.tunable if tunable else Variability.fixed)
+                 for name, kind, text, tunable in rows if names is None or name in names)
 
 
 def _values_getter(names: tuple[str, ...]):
@@ -260,6 +275,16 @@ class GuardedSlave(Slave):
         if FMI_VERSION == 3:
             root.find("CoSimulation").set("canHandleVariableCommunicationStepSize", "true")
         return root
+
+    def _declare_parameters(self, table, defaults) -> None:
+        """Set each parameter of ``table`` (:func:`parameter_table`) to its field in ``defaults``, and register it."""
+        for name, kind, text, variability in table:
+            setattr(self, name, getattr(defaults, name))
+            self.register_variable(kind(name, description=text, causality=Causality.parameter, variability=variability))
+
+    def _parameter_values(self, table) -> dict:
+        """The value of each parameter of ``table`` (:func:`parameter_table`), cast by its FMI type."""
+        return {name: _CASTS[kind](getattr(self, name)) for name, kind, *_ in table}
 
     def _parameters_of(self, variability: Variability) -> tuple[str, ...]:
         """Names of the registered parameters declared with ``variability``, in registration order."""

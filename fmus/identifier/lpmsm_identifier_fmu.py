@@ -25,7 +25,7 @@ except ImportError:  # the FMI 2.0 FMU: top-level modules
     from lpmsm_identifier_observer_model import IDENTIFIER_PARAMETERS, PARAMETERS, ObserverParams
     from lpmsm_identifier_observer_model import ParameterIdentifier as IdentifierModel
 
-Boolean, DefaultExperiment, Integer, Real = slave.Boolean, slave.DefaultExperiment, slave.Integer, slave.Real
+DefaultExperiment, Real = slave.DefaultExperiment, slave.Real
 Causality, Initial, Variability = slave.Causality, slave.Initial, slave.Variability
 
 #: The observer's wording where this FMU's meaning differs (no w(s), one sample per step, identify 0).
@@ -35,11 +35,8 @@ _OWN_TEXT = {
     "use_gsc": "signal conditioning G_sc(s) = 1/(1+tau s) on the command (false: G_sc = 1)",
     "identify": "0 = off (estimates 0), 1 = mass (eq. 41), 2 = mass and damping (eq. 39-40)",
 }
-_TYPES = {"Real": Real, "Integer": Integer, "Boolean": Boolean}
 #: (name, FMI type, description, variability) of every parameter: the observer's of IDENTIFIER_PARAMETERS.
-_PARAMETERS = tuple((name, _TYPES[kind], _OWN_TEXT.get(name, text), Variability.tunable if tunable else
-                     Variability.fixed) for name, kind, text, tunable in PARAMETERS if name in IDENTIFIER_PARAMETERS)
-_CASTS = {Real: float, Integer: int, Boolean: bool}
+_PARAMETERS = slave.parameter_table(PARAMETERS, IDENTIFIER_PARAMETERS, _OWN_TEXT)
 
 
 class ParameterIdentifier(slave.SampledSlave):
@@ -56,9 +53,6 @@ class ParameterIdentifier(slave.SampledSlave):
 
     def __init__(self, **kwargs):
         super().__init__(**kwargs)
-        defaults = ObserverParams()
-        for name, *_ in _PARAMETERS:
-            setattr(self, name, getattr(defaults, name))
         self.iq_ref = 0.0
         self.v = 0.0
         self.x = 0.0
@@ -73,12 +67,10 @@ class ParameterIdentifier(slave.SampledSlave):
         out = dict(causality=Causality.output, variability=Variability.discrete, initial=Initial.exact)
         self.register_variable(Real("dM_hat", description="identified mass change [kg]", **out))
         self.register_variable(Real("dD_hat", description="identified damping change [kg/s]", **out))
-        for name, kind, text, variability in _PARAMETERS:
-            self.register_variable(kind(name, description=text, causality=Causality.parameter,
-                                        variability=variability))
+        self._declare_parameters(_PARAMETERS, ObserverParams())
 
     def _params(self) -> ObserverParams:
-        return ObserverParams(**{name: _CASTS[kind](getattr(self, name)) for name, kind, *_ in _PARAMETERS})
+        return ObserverParams(**self._parameter_values(_PARAMETERS))
 
     def _publish(self, u: tuple, *, commit: bool) -> str | None:
         """Set the estimates of the sample with inputs ``u``; return a reason when refused."""

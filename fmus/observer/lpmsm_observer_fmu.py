@@ -29,16 +29,11 @@ except ImportError:  # the FMI 2.0 FMU: top-level modules
     from lpmsm_observer_model import PARAMETERS, ObserverParams
 
 # FMI 2.0 or 3.0 (pythonfmu or pythonfmu3), as the slave module imported them (slave.FMI_VERSION)
-Boolean, DefaultExperiment, Integer, Real = slave.Boolean, slave.DefaultExperiment, slave.Integer, slave.Real
+DefaultExperiment, Real = slave.DefaultExperiment, slave.Real
 Causality, Initial, Variability = slave.Causality, slave.Initial, slave.Variability
 
-_TUNABLE = Variability.tunable
-_FIXED = Variability.fixed
-
 #: (name, FMI type, description, variability) of every parameter (the table is the model's, PARAMETERS).
-_TYPES = {"Real": Real, "Integer": Integer, "Boolean": Boolean}
-_PARAMETERS = tuple((name, _TYPES[kind], text, _TUNABLE if tunable else _FIXED) for name, kind, text, tunable in PARAMETERS)
-_CASTS = {Real: float, Integer: int, Boolean: bool}
+_PARAMETERS = slave.parameter_table(PARAMETERS)
 
 
 class DisturbanceObserver(slave.SampledSlave):
@@ -56,9 +51,6 @@ class DisturbanceObserver(slave.SampledSlave):
 
     def __init__(self, **kwargs):
         super().__init__(**kwargs)
-        defaults = ObserverParams()
-        for name, *_ in _PARAMETERS:
-            setattr(self, name, getattr(defaults, name))
         self.iq_c = 0.0
         self.v = 0.0
         self.x = 0.0
@@ -83,12 +75,10 @@ class DisturbanceObserver(slave.SampledSlave):
                                     "[A] (differs from eps_d only with gsc_placement = 1)", **out))
         self.register_variable(Real("dM_hat", description="identified mass change [kg]", **out))
         self.register_variable(Real("dD_hat", description="identified damping change [kg/s]", **out))
-        for name, kind, text, variability in _PARAMETERS:
-            self.register_variable(kind(name, description=text, causality=Causality.parameter,
-                                        variability=variability))
+        self._declare_parameters(_PARAMETERS, ObserverParams())
 
     def _params(self) -> ObserverParams:
-        return ObserverParams(**{name: _CASTS[kind](getattr(self, name)) for name, kind, *_ in _PARAMETERS})
+        return ObserverParams(**self._parameter_values(_PARAMETERS))
 
     def _publish(self, u: tuple, *, commit: bool) -> str | None:
         """Set the outputs of the sample with inputs ``u``; return a reason when refused."""
