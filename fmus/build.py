@@ -175,9 +175,11 @@ BUILTIN: dict[str, FmuSource] = {
 
 #: The FMI 3.0 builds of the three (``lpmsm build --fmi 3``; scenarios: ``fmu: plant3`` ...), built with
 #: pythonfmu3 from the same sources: the FMI 2.0 script and the model, shipped in a package of their own.
-#: The identifier's package also holds the observer's model, which its FMI 2.0 build ships as a shared module.
-_FMI3_EXTRA = {"identifier": (HERE / "observer" / "lpmsm_observer_model.py",)}
-for _name in ("plant", "controller", "observer", "identifier"):
+#: The identifier's package also holds the observer's model, and the dq plant's the rigid plant's script and
+#: model, which their FMI 2.0 builds ship as shared modules.
+_FMI3_EXTRA = {"identifier": (HERE / "observer" / "lpmsm_observer_model.py",),
+               "dq_plant": (HERE / "plant" / "lpmsm_plant_fmu.py", HERE / "plant" / "lpmsm_plant_model.py")}
+for _name in ("plant", "controller", "observer", "identifier", "dq_plant"):
     _src = BUILTIN[_name]
     _dir = _src.script.parent
     BUILTIN[f"{_name}3"] = FmuSource(

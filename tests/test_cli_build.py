@@ -23,7 +23,8 @@ def test_build_fmi3_prints_the_fmi3_fmu_paths(tmp_path, capsys):
     assert main(["build", "--out", str(tmp_path), "--fmi", "3"]) == 0
     lines = capsys.readouterr().out.strip().splitlines()
     printed = {line.split()[0]: Path(line.split()[1]) for line in lines}
-    assert printed == {name: fmu_build.fmu_path(name, tmp_path) for name in ("plant3", "controller3", "observer3", "identifier3")}
+    assert printed == {name: fmu_build.fmu_path(name, tmp_path) for name in fmu_build.names(3)}
+    assert set(printed) == {"plant3", "controller3", "observer3", "identifier3", "dq_plant3"}
     assert all(p.is_file() and p.stat().st_size > 0 for p in printed.values())
 
 

@@ -254,3 +254,24 @@ def test_a_refused_fmi3_step_is_discard_with_the_reason_and_the_run_goes_on(fmi3
         s.terminate()
     finally:
         s.freeInstance()
+
+
+def test_the_dq_plant_has_its_fmi3_build_too(fmu_dir, tmp_path):
+    """LpmsmDqPlant3: valid, the variables of LpmsmDqPlant, and Fig. 4b on it (average and PWM) bit-identical."""
+    from fmpy.validation import validate_fmu
+
+    dq2, dq3 = (fmu_build.ensure_built(name, fmu_dir) for name in ("dq_plant", "dq_plant3"))
+    assert validate_fmu(str(dq3)) == []
+    v2, v3 = _variables(_description(dq2)), _variables(_description(dq3))
+    assert v3.pop("time")[:3] == ("Float64", "independent", "continuous")
+    assert list(v3.items()) == list(v2.items())
+    with Session(fmu_dir=fmu_dir) as session:
+        for start in ("", ", start: {pwm: true}"):
+            runs = []
+            for fmu in ("dq_plant", "dq_plant3"):
+                path = tmp_path / f"fig4b-{fmu}-{'pwm' if start else 'average'}.yaml"
+                path.write_text(f"include: [{SCENARIO_DIR / 'fig4b-exp-load.yaml'}]\nname: {path.stem}\n"
+                                f"fmus: {{plant: {{fmu: {fmu}{start}}}}}\n")
+                runs.append(session.evaluate(path, keep_signals=True))
+            assert _versions(runs[1])["plant"] == "3.0"
+            _assert_identical(runs[1], runs[0], f"fig4b on dq_plant3{start}")
