@@ -148,15 +148,17 @@ BUILTIN: dict[str, FmuSource] = {
                 "lpmsm_identifier_observer_model": HERE / "observer" / "lpmsm_observer_model.py",
                 "lpmsm_identifier_observer_paper_values": HERE / "lpmsm_paper_values.py"},
     ),
-    # A plant with a resonance (docs/fmus.md, "Replacing the plant"): the rigid plant's model is shipped
-    # as a shared module, its current loop reused, not copied; it finds the paper values by its own name.
+    # A plant with a resonance (docs/fmus.md, "Replacing the plant"): a subclass of the rigid plant's slave,
+    # whose model reuses the rigid model's current loop; the rigid script, model, slave layer and paper values
+    # are shipped under names of its own, so nothing is copied.
     "two_mass_plant": FmuSource(
         model="LpmsmTwoMassPlant",
         script=HERE / "two_mass" / "lpmsm_two_mass_fmu.py",
         project_files=(HERE / "two_mass" / "lpmsm_two_mass_model.py",),
         documentation=HERE / "two_mass" / "documentation",
-        shared={"lpmsm_two_mass_slave": HERE / "lpmsm_slave_common.py",
+        shared={"lpmsm_two_mass_rigid_fmu": HERE / "plant" / "lpmsm_plant_fmu.py",
                 "lpmsm_two_mass_rigid_model": HERE / "plant" / "lpmsm_plant_model.py",
+                "lpmsm_two_mass_rigid_slave": HERE / "lpmsm_slave_common.py",
                 "lpmsm_two_mass_rigid_paper_values": HERE / "lpmsm_paper_values.py"},
     ),
     # The detailed plant (docs/fmus.md, "The dq-frame plant"): a subclass of the rigid plant's slave, whose

@@ -25,7 +25,8 @@ except ImportError:  # an FMI 2.0 FMU: top-level modules named after this one's 
     import importlib
 
     # lpmsm_plant_fmu -> lpmsm_plant_model, lpmsm_plant_slave (fmus/lpmsm_slave_common.py) in LpmsmPlant;
-    # LpmsmDqPlant ships this script as lpmsm_dq_rigid_fmu beside lpmsm_dq_rigid_model, lpmsm_dq_rigid_slave
+    # LpmsmDqPlant ships this script as lpmsm_dq_rigid_fmu beside lpmsm_dq_rigid_model, lpmsm_dq_rigid_slave,
+    # LpmsmTwoMassPlant as lpmsm_two_mass_rigid_fmu beside lpmsm_two_mass_rigid_model, lpmsm_two_mass_rigid_slave
     _PREFIX = __name__.removesuffix("_fmu")
     model = importlib.import_module(_PREFIX + "_model")
     slave = importlib.import_module(_PREFIX + "_slave")
@@ -41,7 +42,20 @@ TUNABLE = ("M", "D", "Kt", "i_max")
 #: Parameters fixed after initialization.
 FIXED = ("R", "L", "Ke", "Kp", "Ki", "u_max")
 
+#: Real outputs and locals (continuous, initial exact), in registration order.
+OUTPUTS = ("x", "v", "iq", "f_e")
+LOCALS = ("x_true", "v_true", "u_q")
+
 _DESCRIPTIONS = {
+    "iq_ref": "q-axis current command [A]; clamped to +-i_max",
+    "f_load": "Load force [N], positive opposes motion (eq. 1)",
+    "x": "Encoder position [m]; rounded to x_resolution when quantize is on, plus noise of std sigma_x",
+    "v": "Velocity [m/s], plus noise of std sigma_v",
+    "iq": "Actual q-axis current [A] (ideal loop: the limited command)",
+    "f_e": "Electromagnetic force Kt*iq [N]",
+    "x_true": "Position without quantization or noise [m]",
+    "v_true": "Velocity without noise [m/s]",
+    "u_q": "q-axis inverter voltage held since the last 30 kHz tick [V]",
     "M": "Moving mass [kg] (eq. 1; paper 4.55 kg). Tunable: may change during a run",
     "D": "Viscous damping [kg/s] (eq. 1; paper 56.875 kg/s). Tunable",
     "Kt": "Force constant [N/A] (eq. 1; paper 35.44 N/A). Tunable",
@@ -52,20 +66,25 @@ _DESCRIPTIONS = {
     "Kp": "Proportional gain of the current PI G_ci [V/A] (paper 10)",
     "Ki": "Integral gain of the current PI G_ci [V/(A s)] (paper 21276.6)",
     "u_max": "q-axis inverter voltage limit [V] (chosen: 150 V = 260 V DC link / sqrt(3))",
+    "f_ci": "Current-controller sample rate [Hz] (paper 30 kHz)",
+    "x_resolution": "Encoder resolution [m] (paper 1 um: 1 cm per 10000 counts)",
 }
 
 
 class LpmsmPlant(slave.GuardedSlave):
     """LPMSM positioning plant, eq. (1), with the 30 kHz PI current loop of its inverter.
 
-    A subclass with another model (``LpmsmDqPlant``) sets :attr:`TUNABLE`, :attr:`FIXED`,
-    :attr:`DESCRIPTIONS` and overrides :meth:`_defaults`, :meth:`_new_state`, :meth:`_parameters`,
+    A subclass with another model (``LpmsmDqPlant``, ``LpmsmTwoMassPlant``) sets :attr:`TUNABLE`,
+    :attr:`FIXED`, :attr:`DESCRIPTIONS` (and may extend :attr:`OUTPUTS`, :attr:`LOCALS` or set
+    :attr:`WHOLE_TICKS`) and overrides :meth:`_defaults`, :meth:`_new_state`, :meth:`_parameters`,
     :meth:`_discretize`, :meth:`_advance` and :meth:`_publish`; the FMI guard, the clock and the
     sensors stay here.
     """
 
-    #: Real parameters, tunable and fixed, each registered with its description.
-    TUNABLE, FIXED, DESCRIPTIONS = TUNABLE, FIXED, _DESCRIPTIONS
+    #: Real parameters (tunable, fixed), outputs and locals, each registered with its description.
+    TUNABLE, FIXED, OUTPUTS, LOCALS, DESCRIPTIONS = TUNABLE, FIXED, OUTPUTS, LOCALS, _DESCRIPTIONS
+    #: If true, a communication step that is not a whole number of 1/f_ci ticks is refused.
+    WHOLE_TICKS = False
 
     author = "lpmsm-cosim developers"
     description = ("LPMSM plant of Su & Liaw (IEEE TPEL 2006): mechanics of eq. (1) integrated exactly, "
@@ -78,10 +97,8 @@ class LpmsmPlant(slave.GuardedSlave):
 
     def __init__(self, **kwargs):
         super().__init__(**kwargs)
-        self.iq_ref = 0.0
-        self.f_load = 0.0
-        self.x = self.v = self.iq = self.f_e = 0.0
-        self.x_true = self.v_true = self.u_q = 0.0
+        for name in ("iq_ref", "f_load", *self.OUTPUTS, *self.LOCALS):
+            setattr(self, name, 0.0)
         for name, value in self._defaults().items():
             setattr(self, name, value)
         self.f_ci = model.PlantParameters().f_ci
@@ -100,35 +117,22 @@ class LpmsmPlant(slave.GuardedSlave):
         self._step_ticks = 0.0
         self._step_whole = 0
 
-        reg = self.register_variable
-        reg(Real("iq_ref", causality=Causality.input, variability=Variability.continuous,
-                 description="q-axis current command [A]; clamped to +-i_max"))
-        reg(Real("f_load", causality=Causality.input, variability=Variability.continuous,
-                 description="Load force [N], positive opposes motion (eq. 1)"))
-        out = dict(causality=Causality.output, variability=Variability.continuous,
-                   initial=Initial.exact)
-        reg(Real("x", description="Encoder position [m]; rounded to x_resolution when quantize is on, "
-                                  "plus noise of std sigma_x", **out))
-        reg(Real("v", description="Velocity [m/s], plus noise of std sigma_v", **out))
-        reg(Real("iq", description="Actual q-axis current [A] (ideal loop: the limited command)", **out))
-        reg(Real("f_e", description="Electromagnetic force Kt*iq [N]", **out))
-        loc = dict(causality=Causality.local, variability=Variability.continuous,
-                   initial=Initial.exact)
-        reg(Real("x_true", description="Position without quantization or noise [m]", **loc))
-        reg(Real("v_true", description="Velocity without noise [m/s]", **loc))
-        reg(Real("u_q", description="q-axis inverter voltage held since the last 30 kHz tick [V]", **loc))
-        for name in self.TUNABLE:
-            reg(Real(name, causality=_PAR, variability=_TUN, description=self.DESCRIPTIONS[name]))
-        for name in self.FIXED:
-            reg(Real(name, causality=_PAR, variability=_FIX, description=self.DESCRIPTIONS[name]))
-        reg(Integer("f_ci", causality=_PAR, variability=_FIX,
-                    description="Current-controller sample rate [Hz] (paper 30 kHz)"))
+        reg, text = self.register_variable, self.DESCRIPTIONS
+        for name in ("iq_ref", "f_load"):
+            reg(Real(name, causality=Causality.input, variability=Variability.continuous, description=text[name]))
+        for names, causality in ((self.OUTPUTS, Causality.output), (self.LOCALS, Causality.local)):
+            for name in names:
+                reg(Real(name, causality=causality, variability=Variability.continuous, initial=Initial.exact,
+                         description=text[name]))
+        for names, variability in ((self.TUNABLE, _TUN), (self.FIXED, _FIX)):
+            for name in names:
+                reg(Real(name, causality=_PAR, variability=variability, description=text[name]))
+        reg(Integer("f_ci", causality=_PAR, variability=_FIX, description=text["f_ci"]))
         reg(Boolean("ideal_current_loop", causality=_PAR, variability=_FIX,
                     description="If true, iq equals the limited command at once (no electrical model)"))
         reg(Boolean("quantize", causality=_PAR, variability=_FIX,
                     description="If true, x is rounded to the encoder resolution x_resolution"))
-        reg(Real("x_resolution", causality=_PAR, variability=_FIX,
-                 description="Encoder resolution [m] (paper 1 um: 1 cm per 10000 counts)"))
+        reg(Real("x_resolution", causality=_PAR, variability=_FIX, description=text["x_resolution"]))
         reg(Real("sigma_x", causality=_PAR, variability=_FIX,
                  description="Std of the Gaussian noise added to x before quantization [m]; 0 = off"))
         reg(Real("sigma_v", causality=_PAR, variability=_FIX,
@@ -151,9 +155,9 @@ class LpmsmPlant(slave.GuardedSlave):
 
     # -- the model (a subclass's own) ----------------------------------------------
     def _defaults(self) -> dict[str, float]:
-        """Default values of the Real parameters :attr:`TUNABLE` and :attr:`FIXED`."""
+        """Default values of the rigid plant's Real parameters (a subclass adds or replaces its own)."""
         defaults = model.PlantParameters()
-        return {name: float(getattr(defaults, name)) for name in self.TUNABLE + self.FIXED}
+        return {name: float(getattr(defaults, name)) for name in TUNABLE + FIXED}
 
     def _new_state(self) -> model.PlantState:
         return model.PlantState()
@@ -252,6 +256,9 @@ class LpmsmPlant(slave.GuardedSlave):
             if step_size != self._step_h:  # a new step length: its ticks, once
                 ticks = model.ticks_in(step_size, f_ci)
                 whole = int(ticks) if math.isfinite(ticks) and ticks >= 1.0 and ticks == int(ticks) else 0
+                if self.WHOLE_TICKS and not whole:
+                    return self._refuse(f"communication step {step_size!r} s at t={current_time!r} s is not a "
+                                        f"whole number of current-loop ticks 1/{f_ci} s")
                 self._step_h, self._step_ticks, self._step_whole = step_size, ticks, whole
             self._advance(s, d, iq_ref, f_load)
             self._publish()

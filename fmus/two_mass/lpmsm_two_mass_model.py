@@ -66,7 +66,6 @@ __all__ = [
     "resonance",
     "discretize",
     "step_ticks",
-    "whole_ticks",
     "measured_outputs",
     "spring_force",
 ]
@@ -107,6 +106,11 @@ class TwoMassParameters:
     load_fraction: float = LOAD_FRACTION
     k: float = SPRING_K
     c: float = COUPLING_C
+
+    @property
+    def f_ci(self) -> int:
+        """Current-controller rate [Hz] (the drive's)."""
+        return self.drive.f_ci
 
     @property
     def m_motor(self) -> float:
@@ -211,7 +215,7 @@ class TwoMassState:
     tick : int
         Whole ticks since the start.
     frac : float
-        Always 0: only whole ticks are taken (kept for :func:`measured_outputs`).
+        Always 0: only whole ticks are taken (kept for :func:`measured_outputs` and the FMU's clock).
     """
 
     __slots__ = ("x", "v", "x_load", "v_load", "i", "w", "u", "tick", "frac")
@@ -221,12 +225,6 @@ class TwoMassState:
         self.i = self.w = self.u = 0.0
         self.tick = 0
         self.frac = 0.0
-
-
-def whole_ticks(step_size: float, f_ci: int) -> int | None:
-    """Number of 1/f_ci ticks in a communication step of ``step_size`` s, or None when not a whole number >= 1."""
-    n = rigid.ticks_in(step_size, f_ci) if math.isfinite(step_size) else math.nan
-    return int(n) if math.isfinite(n) and n >= 1.0 and n == int(n) else None
 
 
 def step_ticks(s: TwoMassState, d: TwoMassDiscretization, iq_ref: float, f_load: float, n: int) -> None:

@@ -93,9 +93,3 @@ def test_a_very_stiff_spring_is_the_rigid_plant():
 def test_invalid_parameters_are_each_named(kw, message):
     with pytest.raises(tm.PlantParameterError, match=message):
         tm.discretize(_params(**kw))
-
-
-@pytest.mark.parametrize("step, ticks", [(1e-3, 30), (1 / 30000, 1), (2e-3, 60), (1 / 12000, None), (0.0, None),
-                                         (math.inf, None)])
-def test_whole_ticks(step, ticks):
-    assert tm.whole_ticks(step, 30000) == ticks
