@@ -247,8 +247,8 @@ class LpmsmPlant(slave.GuardedSlave):
                 return self._refuse(
                     f"communication point t={current_time!r} s does not continue the plant's time "
                     f"{own!r} s (FMI requires t_(n+1) = t_n + h_n)")
-            if not (step_size > 0.0):
-                return self._refuse(f"communication step {step_size!r} s (expected > 0)")
+            if not (0.0 < step_size < math.inf):
+                return self._refuse(f"communication step {step_size!r} s (expected finite and > 0)")
             iq_ref, f_load = self.iq_ref, self.f_load
             if not (math.isfinite(iq_ref) and math.isfinite(f_load)):
                 return self._refuse(

@@ -342,6 +342,20 @@ def test_plant_errors_are_logged_discards(plant_fmu, start, event, expected):
         s.close()
 
 
+@pytest.mark.parametrize("name", ["plant", "two_mass_plant", "dq_plant"])
+@pytest.mark.parametrize("h", [0.0, -1e-3, math.inf, math.nan])
+def test_every_plant_refuses_a_step_that_is_not_finite_and_positive(request, name, h):
+    s = Slave(request.getfixturevalue(f"{name}_fmu"), name=f"{name}-step")
+    try:
+        s.step(0.0, 1e-3)
+        before = s.get("x", "v", "iq")
+        status, text = s.refused_step(1e-3, h)
+        assert status == DISCARD and f"communication step {h!r} s (expected finite and > 0)" in text
+        assert s.get("x", "v", "iq") == before
+    finally:
+        s.close()
+
+
 def test_plant_recovers_after_a_refused_step(plant_fmu):
     """A Discard leaves the state untouched: fixing the input lets the run continue as if nothing happened."""
     h = 1e-3
