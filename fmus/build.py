@@ -111,6 +111,15 @@ class FmuSource:
         return (self.script, *self.project_files, *self.shared.values(), *docs)
 
 
+def _rigid_plant(prefix: str) -> dict[str, Path]:
+    """The shared modules of a plant that subclasses LpmsmPlant's slave: the rigid plant's script, model, slave
+    layer and paper values as ``<prefix>_fmu``, ``_model``, ``_slave``, ``_paper_values``."""
+    return {f"{prefix}_fmu": HERE / "plant" / "lpmsm_plant_fmu.py",
+            f"{prefix}_model": HERE / "plant" / "lpmsm_plant_model.py",
+            f"{prefix}_slave": HERE / "lpmsm_slave_common.py",
+            f"{prefix}_paper_values": HERE / "lpmsm_paper_values.py"}
+
+
 BUILTIN: dict[str, FmuSource] = {
     "plant": FmuSource(
         model="LpmsmPlant",
@@ -156,10 +165,7 @@ BUILTIN: dict[str, FmuSource] = {
         script=HERE / "two_mass" / "lpmsm_two_mass_fmu.py",
         project_files=(HERE / "two_mass" / "lpmsm_two_mass_model.py",),
         documentation=HERE / "two_mass" / "documentation",
-        shared={"lpmsm_two_mass_rigid_fmu": HERE / "plant" / "lpmsm_plant_fmu.py",
-                "lpmsm_two_mass_rigid_model": HERE / "plant" / "lpmsm_plant_model.py",
-                "lpmsm_two_mass_rigid_slave": HERE / "lpmsm_slave_common.py",
-                "lpmsm_two_mass_rigid_paper_values": HERE / "lpmsm_paper_values.py"},
+        shared=_rigid_plant("lpmsm_two_mass_rigid"),
     ),
     # The detailed plant (docs/fmus.md, "The dq-frame plant"): a subclass of the rigid plant's slave, whose
     # script, model, slave layer and paper values it ships under names of its own, so nothing is copied.
@@ -168,10 +174,7 @@ BUILTIN: dict[str, FmuSource] = {
         script=HERE / "plant" / "lpmsm_dq_plant_fmu.py",
         project_files=(HERE / "plant" / "lpmsm_dq_plant_model.py", HERE / "plant" / "lpmsm_dq_plant_pwm.py"),
         documentation=HERE / "plant" / "dq_documentation",
-        shared={"lpmsm_dq_rigid_fmu": HERE / "plant" / "lpmsm_plant_fmu.py",
-                "lpmsm_dq_rigid_model": HERE / "plant" / "lpmsm_plant_model.py",
-                "lpmsm_dq_rigid_slave": HERE / "lpmsm_slave_common.py",
-                "lpmsm_dq_rigid_paper_values": HERE / "lpmsm_paper_values.py"},
+        shared=_rigid_plant("lpmsm_dq_rigid"),
     ),
 }
 

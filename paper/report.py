@@ -1,7 +1,8 @@
 """``lpmsm report``: run every published case through the orchestrator and set our numbers beside the paper's.
 
 Each case of :data:`lpmsm.paper.cases.CASES` is run with
-:func:`lpmsm.orchestrator.runner.run_scenario` into ``OUT/runs/<case id>``.  Then
+:meth:`lpmsm.orchestrator.runner.Session.run` (one session: the results of fresh instances) into
+``OUT/runs/<case id>``.  Then
 
 * ``report.json``: one entry per case id with its metrics (SI units), the
   published values and the comparisons the acceptance criteria name;
@@ -34,7 +35,7 @@ from lpmsm.orchestrator.errors import CosimError
 from lpmsm.paper.cases import CASES, FIGURES, PAPER_UNITS, RESONANCE, Case
 from lpmsm.orchestrator.results import load_result, write_json
 from lpmsm.orchestrator.plugins import default_fmu_dir
-from lpmsm.orchestrator.runner import run_scenario
+from lpmsm.orchestrator.runner import Session
 from lpmsm.paper.plugin import SCENARIO_DIR
 
 __all__ = ["SCENARIO_DIR", "CaseResult", "run_cases", "comparisons", "write_report", "build_report"]
@@ -54,14 +55,16 @@ class CaseResult:
 
 def run_cases(out: Path, *, cases=CASES, fmu_dir: Path | str | None = None,
               progress: Callable[[str], None] = print) -> dict[str, CaseResult]:
-    """Run ``cases`` into ``out/runs/<id>``; report each one's progress through ``progress``."""
+    """Run ``cases`` into ``out/runs/<id>`` in one :class:`~lpmsm.orchestrator.runner.Session` (instances reset,
+    not loaded again: the results of fresh ones); report each one's progress through ``progress``."""
     results: dict[str, CaseResult] = {}
-    for i, c in enumerate(cases, 1):
-        t0 = time.perf_counter()
-        run = run_scenario(SCENARIO_DIR / c.scenario, out / "runs" / c.id, fmu_dir=fmu_dir)
-        wall = time.perf_counter() - t0
-        results[c.id] = CaseResult(case=c, out_dir=run.out_dir, metrics=run.metrics, wall_time=wall)
-        progress(f"[{i:2d}/{len(cases)}] {c.id:<18} {c.scenario:<34} {wall:5.2f} s")
+    with Session(fmu_dir=fmu_dir) as session:
+        for i, c in enumerate(cases, 1):
+            t0 = time.perf_counter()
+            run = session.run(SCENARIO_DIR / c.scenario, out / "runs" / c.id)
+            wall = time.perf_counter() - t0
+            results[c.id] = CaseResult(case=c, out_dir=run.out_dir, metrics=run.metrics, wall_time=wall)
+            progress(f"[{i:2d}/{len(cases)}] {c.id:<18} {c.scenario:<34} {wall:5.2f} s")
     return results
 
 

@@ -17,7 +17,7 @@ from pathlib import Path
 from typing import Callable
 
 from lpmsm.orchestrator.results import load_result
-from lpmsm.orchestrator.runner import run_scenario
+from lpmsm.orchestrator.runner import Session
 from lpmsm.paper.cases import Published, case
 from lpmsm.paper.layouts import STEP_PANELS
 from lpmsm.paper.plugin import SCENARIO_DIR
@@ -54,14 +54,15 @@ def run_variants(out: Path, *, variants=VARIANTS, fmu_dir=None,
     root = out / "dq-plant"
     (root / "scenarios").mkdir(parents=True, exist_ok=True)
     runs: dict[str, dict[str, dict]] = {}
-    for variant, (start, cases) in variants.items():
-        for cid in cases:
-            path = root / "scenarios" / f"{cid}-{variant}.yaml"
-            path.write_text(variant_yaml(cid, variant, start))
-            t0 = time.perf_counter()
-            run = run_scenario(path, root / "runs" / f"{cid}-{variant}", fmu_dir=fmu_dir)
-            runs.setdefault(variant, {})[cid] = {"metrics": run.metrics, "out_dir": run.out_dir}
-            progress(f"[dq plant] {cid:<7} {variant:<16} {time.perf_counter() - t0:5.2f} s")
+    with Session(fmu_dir=fmu_dir) as session:  # instances reset from run to run, as fresh ones
+        for variant, (start, cases) in variants.items():
+            for cid in cases:
+                path = root / "scenarios" / f"{cid}-{variant}.yaml"
+                path.write_text(variant_yaml(cid, variant, start))
+                t0 = time.perf_counter()
+                run = session.run(path, root / "runs" / f"{cid}-{variant}")
+                runs.setdefault(variant, {})[cid] = {"metrics": run.metrics, "out_dir": run.out_dir}
+                progress(f"[dq plant] {cid:<7} {variant:<16} {time.perf_counter() - t0:5.2f} s")
     return runs
 
 

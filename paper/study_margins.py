@@ -51,10 +51,13 @@ def margin_rows(*, tau_d: float = 2e-3, w: float = 0.5) -> list[dict]:
     return rows
 
 
+def _gives_it(deg: float) -> bool:
+    return math.isfinite(deg) and abs(deg - PUBLISHED_DEG) <= CLOSE
+
+
 def closest(rows: list[dict]) -> list[tuple[int, str, str, float]]:
     """(placement, point, model, margin) of every margin within :data:`CLOSE` of the published one."""
-    return [(r["placement"], r["point"], name, r[name]) for r in rows for name in MODELS
-            if math.isfinite(r[name]) and abs(r[name] - PUBLISHED_DEG) <= CLOSE]
+    return [(r["placement"], r["point"], name, r[name]) for r in rows for name in MODELS if _gives_it(r[name])]
 
 
 def margin_section(rows: list[dict] | None = None) -> tuple[list[str], dict]:
@@ -70,8 +73,7 @@ def margin_section(rows: list[dict] | None = None) -> tuple[list[str], dict]:
              f"{CLOSE:g} deg of the paper.", "",
              "| reading | point | " + " | ".join(MODELS) + " |", "|---|---|" + "---|" * len(MODELS)]
     for r in rows:
-        cells = [(f"**{r[n]:.2f}**" if math.isfinite(r[n]) and abs(r[n] - PUBLISHED_DEG) <= CLOSE else
-                  f"{r[n]:.2f}") for n in MODELS]
+        cells = [f"**{r[n]:.2f}**" if _gives_it(r[n]) else f"{r[n]:.2f}" for n in MODELS]
         lines.append(f"| {r['placement']} ({_READING[r['placement']]}) | {r['point']} | " + " | ".join(cells) + " |")
     where = sorted({(p, pt) for p, pt, _, _ in hits})
     verdict = ("No loop-breaking point gives it in either reading." if not where else

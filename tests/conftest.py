@@ -16,37 +16,20 @@ def fmu_dir(tmp_path_factory) -> Path:
     return tmp_path_factory.mktemp("fmus")
 
 
-@pytest.fixture(scope="session")
-def plant_fmu(fmu_dir) -> Path:
-    """Freshly built LpmsmPlant.fmu."""
-    return fmu_build.ensure_built("plant", fmu_dir)
+def _built(name: str):
+    """A session fixture ``<name>_fmu``: the built-in FMU ``name``, freshly built into the session's folder."""
+    @pytest.fixture(scope="session", name=f"{name}_fmu")
+    def fixture(fmu_dir) -> Path:
+        return fmu_build.ensure_built(name, fmu_dir)
+
+    fixture.__doc__ = f"Freshly built {fmu_build.fmu_path(name, '.').name}."
+    return fixture
 
 
-@pytest.fixture(scope="session")
-def controller_fmu(fmu_dir) -> Path:
-    """Freshly built TwoDofController.fmu."""
-    return fmu_build.ensure_built("controller", fmu_dir)
-
-
-@pytest.fixture(scope="session")
-def observer_fmu(fmu_dir) -> Path:
-    """Freshly built DisturbanceObserver.fmu."""
-    return fmu_build.ensure_built("observer", fmu_dir)
-
-
-@pytest.fixture(scope="session")
-def identifier_fmu(fmu_dir) -> Path:
-    """Freshly built ParameterIdentifier.fmu."""
-    return fmu_build.ensure_built("identifier", fmu_dir)
-
-
-@pytest.fixture(scope="session")
-def two_mass_plant_fmu(fmu_dir) -> Path:
-    """Freshly built LpmsmTwoMassPlant.fmu (the example of a replacement plant)."""
-    return fmu_build.ensure_built("two_mass_plant", fmu_dir)
-
-
-@pytest.fixture(scope="session")
-def dq_plant_fmu(fmu_dir) -> Path:
-    """Freshly built LpmsmDqPlant.fmu (the detailed plant: dq frame, inverter, cogging, friction)."""
-    return fmu_build.ensure_built("dq_plant", fmu_dir)
+# the FMI 2.0 built-ins the tests use: plant_fmu, controller_fmu, ..., dq_plant_fmu
+plant_fmu = _built("plant")
+controller_fmu = _built("controller")
+observer_fmu = _built("observer")
+identifier_fmu = _built("identifier")
+two_mass_plant_fmu = _built("two_mass_plant")
+dq_plant_fmu = _built("dq_plant")

@@ -476,22 +476,24 @@ class ParameterIdentifier:
         p = self.params
         c0, ca1 = self._c0, self._ca1
         hist = self._hist
+        first = self._first
+        newest = 0.0 if first else iq_prev   # the command of sample k-1 (the drive is at rest before sample 0)
         total, e_prev, sG = self._sum, self._e_prev, self._sG
-        if not self._first:  # complete the previous sample with its command
-            applied = self._held if hist else iq_prev
+        if not first:  # complete the previous sample with its command
+            applied = self._held if hist else newest
             g = c0 * applied + sG if self._gsc else applied
             eps = g - self._hv
             total = total + self._half_Ts * (eps + e_prev)
             e_prev = eps
             if self._gsc:
                 sG = c0 * applied - ca1 * g
-        x0 = x if self._first else self._x0
+        x0 = x if first else self._x0
         if hist:  # G_sc sees iq_ref,k-n (n = gsc_delay); hist holds iq_ref,k-1-n .. iq_ref,k-2, oldest at _hpos,
-            # until iq_prev = iq_ref,k-1 is pushed below: iq_ref,k-n is the one after the oldest, or iq_prev if n = 1
-            pos = (self._hpos + (0 if self._first else 1)) % len(hist)
-            held = iq_prev if len(hist) == 1 and not self._first else hist[pos]
+            # until newest = iq_ref,k-1 is pushed below: iq_ref,k-n is the one after the oldest, or newest if n = 1
+            n = len(hist)
+            held = newest if n == 1 else hist[(self._hpos + 1) % n]
         else:
-            held = 0.0 if self._first else iq_prev
+            held = newest
         hv = self._h0 * v + self._sH
         rls = self._rls
         dM, dD = rls.dM, rls.dD
@@ -502,8 +504,8 @@ class ParameterIdentifier:
                 y -= self._hold * held
             dM, dD = rls.update(y, v, x - x0, commit)
         if commit:
-            if hist and not self._first:
-                hist[self._hpos] = iq_prev
+            if hist:
+                hist[self._hpos] = newest
                 self._hpos = (self._hpos + 1) % len(hist)
             self._sum, self._e_prev, self._sG = total, e_prev, sG
             self._sH = self._h1 * v - ca1 * hv
